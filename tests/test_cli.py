@@ -1,0 +1,136 @@
+"""The command-line contract: ``modal --json`` and ``campbell`` on the default and a user file."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dualrotor_gym.cli import main
+
+SMALL_TOML = """
+name = "two-disk test rotor"
+[operating]
+lp_rpm = 3000.0
+hp_rpm = 4000.0
+[materials.steel]
+E = 2.11e11
+poisson = 0.3
+rho = 7810.0
+[[rotors]]
+name = "LP"
+elements = [
+  { L = 0.2, od = 0.05, material = "steel" },
+  { L = 0.2, od = 0.05, material = "steel" },
+  { L = 0.2, od = 0.05, material = "steel" },
+  { L = 0.2, od = 0.05, material = "steel" },
+]
+disks = [ { node = 2, m = 10.0, Id = 0.05, Ip = 0.1 } ]
+[[rotors]]
+name = "HP"
+z0 = 0.2
+elements = [
+  { L = 0.2, od = 0.09, id = 0.07, material = "steel" },
+  { L = 0.2, od = 0.09, id = 0.07, material = "steel" },
+]
+disks = [ { node = 1, m = 5.0, Id = 0.02, Ip = 0.04 } ]
+[[bearings]]
+name = "1#"
+rotor = "LP"
+node = 0
+kxx = 1e7
+kyy = 1e7
+[[bearings]]
+name = "2#"
+rotor = "LP"
+node = 4
+kxx = 1e7
+kyy = 1e7
+[[bearings]]
+name = "3#"
+rotor = "HP"
+node = 0
+kxx = 2e7
+kyy = 2e7
+[[bearings]]
+name = "4#"
+rotor = "HP"
+node = 2
+kxx = 2e7
+kyy = 2e7
+cxx = 100.0
+cyy = 100.0
+"""
+
+
+@pytest.fixture()
+def small_toml(tmp_path: Path) -> Path:
+    p = tmp_path / "small.toml"
+    p.write_text(SMALL_TOML)
+    return p
+
+
+def _check_modal_contract(doc: dict, lp: float, hp: float, n: int) -> None:
+    assert doc["lp_rpm"] == pytest.approx(lp) and doc["hp_rpm"] == pytest.approx(hp)
+    modes = doc["modes"]
+    assert len(modes) == n
+    freqs = [m["frequency_hz"] for m in modes]
+    assert freqs == sorted(freqs) and freqs[0] > 0
+    for m in modes:
+        assert m["whirl"] in ("FW", "BW", "mixed")
+        assert m["rotor"] in ("LP", "HP", "coupled")
+        assert isinstance(m["damping_ratio"], float)
+
+
+def test_modal_json_default(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["modal", "--lp-rpm", "10780", "--hp-rpm", "14000", "--n-modes", "8",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    _check_modal_contract(doc, 10780.0, 14000.0, 8)
+    # the default model's 8th mode at the operating point is the calibrated HP 2nd FW mode
+    assert doc["modes"][7]["frequency_hz"] == pytest.approx(119.5, abs=0.05)
+    assert doc["modes"][7]["whirl"] == "FW" and doc["modes"][7]["rotor"] == "HP"
+
+
+def test_modal_json_user_file(small_toml: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["modal", str(small_toml), "--lp-rpm", "3000", "--hp-rpm", "4000",
+                 "--n-modes", "6", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    _check_modal_contract(doc, 3000.0, 4000.0, 6)
+    assert {m["rotor"] for m in doc["modes"]} <= {"LP", "HP"}  # no coupling element
+
+
+def test_campbell_png_and_json(small_toml: Path, tmp_path: Path,
+                               capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "c.png"
+    assert main(["campbell", str(small_toml), "--out", str(png), "--n-speeds", "9",
+                 "--n-modes", "6", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(doc["lp_rpm"]) == 9 and len(doc["branches"]) == 6
+    for cs in doc["critical_speeds"]:
+        assert cs["excitation"] in ("LP", "HP")
+        assert cs["frequency_hz"] > 0
+
+
+def test_bad_file_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SMALL_TOML.replace("kxx = 1e7", "kxx = -1e7", 1))
+    assert main(["modal", str(bad), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert "bearings[0].kxx must be >= 0" in err
+
+
+def test_missing_file(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["modal", "/nonexistent/rotor.toml"]) == 2
+    assert "No such file" in capsys.readouterr().err
+
+
+def test_installed_entry_point_runs() -> None:
+    """``python -m dualrotor_gym.cli`` works as the console script does."""
+    out = subprocess.run([sys.executable, "-m", "dualrotor_gym.cli", "modal", "--n-modes", "3",
+                          "--json"], capture_output=True, text=True, check=True)
+    assert len(json.loads(out.stdout)["modes"]) == 3
