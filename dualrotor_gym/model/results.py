@@ -1,0 +1,126 @@
+"""Result objects of time simulations, with save/load to ``.npz``."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dualrotor_gym.errors import ParameterError
+
+Array = NDArray[np.float64]
+STATUSES = ("ok", "diverged", "rub")
+
+
+@dataclass
+class SimulationResult:
+    """Time histories of a simulation.
+
+    Attributes
+    ----------
+    t : ndarray
+        Kept time instants, s (n_t).
+    channels : tuple of str
+        Names of the recorded DOFs: ``"2#.x"``, ``"2#.y"`` (support nodes, m), then
+        ``"seal.xL"`` ... ``"seal.thyH"`` (m, rad).
+    q, v : ndarray
+        Recorded displacements (m, rad) and velocities (m/s, rad/s), (n_t, n_channels).
+    speeds : ndarray
+        (n_t, 2): LP and HP speeds, rad/s.
+    q_all, v_all : ndarray or None
+        Full displacement and velocity states (n_t, n_dof) when requested.
+    status : str
+        "ok", "diverged" or "rub"; histories stop at the last good step.
+    message : str
+        Why a run stopped early ("" when ok).
+    t_end : float
+        Requested end time, s.
+    """
+
+    channels: tuple[str, ...]
+    dofs: NDArray[np.intp]
+    record_all: bool
+    dt: float
+    _t: list[float] = field(default_factory=list, repr=False)
+    _q: list[Array] = field(default_factory=list, repr=False)
+    _v: list[Array] = field(default_factory=list, repr=False)
+    _w: list[tuple[float, float]] = field(default_factory=list, repr=False)
+    _qa: list[Array] = field(default_factory=list, repr=False)
+    _va: list[Array] = field(default_factory=list, repr=False)
+    t: Array = field(default_factory=lambda: np.zeros(0))
+    q: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    v: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    speeds: Array = field(default_factory=lambda: np.zeros((0, 2)))
+    q_all: Array | None = None
+    v_all: Array | None = None
+    status: str = "ok"
+    message: str = ""
+    t_end: float = 0.0
+
+    # ------------------------------------------------------------ building (integrator)
+    @classmethod
+    def start(cls, system: Any, channels: list[str], dofs: NDArray[np.intp], record_all: bool,
+              dt: float) -> SimulationResult:
+        return cls(channels=tuple(channels), dofs=dofs, record_all=record_all, dt=dt)
+
+    def append(self, t: float, q: Array, v: Array, w: tuple[float, float]) -> None:
+        self._t.append(t)
+        self._q.append(q[self.dofs].copy())
+        self._v.append(v[self.dofs].copy())
+        self._w.append(w)
+        if self.record_all:
+            self._qa.append(q.copy())
+            self._va.append(v.copy())
+
+    def finish(self, status: str, message: str, t_end: float) -> SimulationResult:
+        self.t = np.array(self._t)
+        self.q = np.array(self._q).reshape(len(self._t), len(self.channels))
+        self.v = np.array(self._v).reshape(len(self._t), len(self.channels))
+        self.speeds = np.array(self._w, dtype=np.float64).reshape(len(self._t), 2)
+        self.q_all = np.array(self._qa) if self.record_all else None
+        self.v_all = np.array(self._va) if self.record_all else None
+        self._t, self._q, self._v, self._w, self._qa, self._va = [], [], [], [], [], []
+        self.status, self.message, self.t_end = status, message, float(t_end)
+        return self
+
+    # ------------------------------------------------------------ access
+    def channel(self, name: str) -> Array:
+        """Displacement history of one recorded DOF (e.g. ``"2#.x"``)."""
+        try:
+            return self.q[:, self.channels.index(name)]
+        except ValueError:
+            raise ParameterError(f"no channel {name!r} (have: {', '.join(self.channels)})") \
+                from None
+
+    def save(self, path: str | Path) -> Path:
+        """Write the result to a ``.npz`` file (arrays plus JSON metadata)."""
+        p = Path(path)
+        meta = {"channels": list(self.channels), "status": self.status,
+                "message": self.message, "t_end": self.t_end, "dt": self.dt,
+                "record_all": self.record_all}
+        arrays: dict[str, Any] = {"t": self.t, "q": self.q, "v": self.v,
+                                  "speeds": self.speeds, "dofs": self.dofs,
+                                  "meta": np.array(json.dumps(meta))}
+        if self.q_all is not None and self.v_all is not None:
+            arrays["q_all"], arrays["v_all"] = self.q_all, self.v_all
+        np.savez_compressed(p, **arrays)
+        return p if p.suffix == ".npz" else p.with_suffix(p.suffix + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulationResult:
+        """Read a result written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            r = cls(channels=tuple(meta["channels"]), dofs=z["dofs"],
+                    record_all=bool(meta["record_all"]), dt=float(meta["dt"]))
+            r.t, r.q, r.v, r.speeds = z["t"], z["q"], z["v"], z["speeds"]
+            r.q_all = z["q_all"] if "q_all" in z else None
+            r.v_all = z["v_all"] if "v_all" in z else None
+        if meta["status"] not in STATUSES:
+            raise ParameterError(f"{path}: unknown status {meta['status']!r}")
+        r.status, r.message, r.t_end = meta["status"], meta["message"], float(meta["t_end"])
+        return r
