@@ -36,6 +36,7 @@ from tqdm.auto import tqdm
 from dualrotor_gym.errors import ParameterError, check_positive
 from dualrotor_gym.model.assembly import N_DOF_NODE, RotorSystem
 from dualrotor_gym.model.excitation import SpeedSchedule, Unbalance, unbalance_force
+from dualrotor_gym.model.reduction import ReducedModel
 from dualrotor_gym.model.results import SimulationResult
 
 Array = NDArray[np.float64]
@@ -67,7 +68,7 @@ def _record_dofs(system: RotorSystem) -> tuple[NDArray[np.intp], list[str]]:
 
 
 def simulate(
-    system: RotorSystem,
+    model: RotorSystem | ReducedModel,
     speed: SpeedSchedule,
     t_end: float,
     dt: float,
@@ -88,20 +89,23 @@ def simulate(
 
     Parameters
     ----------
-    system : RotorSystem
+    model : RotorSystem or ReducedModel
+        The full finite-element model, or its reduced-order model (then every input and
+        output is still physical: forces act on physical DOFs, histories are physical).
     speed : SpeedSchedule
         Rotor speeds over time (rad/s).
     t_end, dt : float
         Duration and time step, s.
     unbalance : sequence of Unbalance
     forces : sequence of NonlinearForce
-        E.g. :class:`dualrotor_gym.model.seal.SealForce`.
+        E.g. the seal force (acting on the 8 seal DOFs).
     q0, v0 : ndarray, optional
-        Initial displacements (m, rad) and velocities (n_dof); zero by default.
+        Initial physical displacements (m, rad) and velocities (n_dof of the full system);
+        zero by default. A reduced model starts from their M-orthogonal projection.
     record_every : int
         Keep every k-th step.
     record_all : bool
-        Keep the full state (n_dof per kept step) besides the support and seal DOFs.
+        Keep the full physical state (n_dof per kept step) besides the support and seal DOFs.
     divergence_limit : float
         Largest admissible translation at any node, m.
     rub_clearance : float, optional
@@ -117,6 +121,9 @@ def simulate(
     -------
     SimulationResult
     """
+    reduced = isinstance(model, ReducedModel)
+    system = model.system if isinstance(model, ReducedModel) else model
+    T = model.T if isinstance(model, ReducedModel) else None
     t_end = check_positive("t_end", t_end)
     dt = check_positive("dt", dt)
     if dt > t_end:
@@ -128,65 +135,95 @@ def simulate(
             raise ParameterError("rub_clearance needs a seal node pair in the rotor file")
     if record_every < 1:
         raise ParameterError(f"record_every must be >= 1, got {record_every}")
-    n = system.n_dof
-    q = _initial("q0", q0, n)
-    v = _initial("v0", v0, n)
+    n_phys = system.n_dof
+    q = _initial("q0", q0, n_phys)
+    v = _initial("v0", v0, n_phys)
+    if T is not None:  # M-orthogonal projection (T' M T = I)
+        q, v = T.T @ (system.M @ q), T.T @ (system.M @ v)
+    n = q.size
+
+    def phys(x: Array, dofs: NDArray[np.intp]) -> Array:
+        return x[dofs] if T is None else T[dofs] @ x
+
     rec_dofs, rec_names = _record_dofs(system)
-    trans = np.concatenate([np.arange(0, n, N_DOF_NODE), np.arange(1, n, N_DOF_NODE)])
+    trans = np.concatenate([np.arange(0, n_phys, N_DOF_NODE), np.arange(1, n_phys, N_DOF_NODE)])
     seal = system.seal_dofs() if system.spec.seal is not None else None
-    unb = [(u, system.dof(u.rotor, u.node, "x"), u.rotor) for u in unbalance]
+    unb = [(u, system.dof(u.rotor, u.node, "x"), 0 if u.rotor == "LP" else 1)
+           for u in unbalance]
+    unb_rows = None if T is None or not unb else T[[ix for _, ix, _ in unb]]
 
     n_steps = round(t_end / dt)
     h = dt
-    M, K, C = system.M, system.K, system.C
-    G_lp = system.G["LP"]
-    G_hp = system.G.get("HP", np.zeros_like(G_lp))
-    theta = {"LP": 0.0, "HP": 0.0}
+    M, K, C = model.M, model.K, model.C
+    G_lp = model.G["LP"]
+    G_hp = model.G.get("HP", np.zeros_like(G_lp))
+    theta = [0.0, 0.0]
 
-    def external(t: float, w: tuple[float, float], wd: tuple[float, float]) -> Array:
-        f = np.zeros(n)
-        for u, ix, r in unb:
-            k = 0 if r == "LP" else 1
-            fx, fy = unbalance_force(u, theta[r], w[k], wd[k])
-            f[ix] += fx
-            f[ix + 1] += fy
-        return f
-
-    def nonlinear(q: Array, v: Array, w: tuple[float, float]
-                  ) -> list[tuple[NDArray[np.intp], Array, Array, Array]]:
-        return [(fo.dofs, *fo.evaluate(q[fo.dofs], v[fo.dofs], w[0], w[1])) for fo in forces]
+    def external(w: tuple[float, float], wd: tuple[float, float]) -> Array:
+        fx = np.zeros(len(unb))
+        fy = np.zeros(len(unb))
+        for i, (u, _, k) in enumerate(unb):
+            fx[i], fy[i] = unbalance_force(u, theta[k], w[k], wd[k])
+        if T is None:
+            f = np.zeros(n)
+            for i, (_, ix, _) in enumerate(unb):
+                f[ix] += fx[i]
+                f[ix + 1] += fy[i]
+            return f
+        if unb_rows is None:
+            return np.zeros(n)
+        rows_y = T[[ix + 1 for _, ix, _ in unb]]
+        return np.asarray(unb_rows.T @ fx + rows_y.T @ fy)
 
     def linear_parts(w: tuple[float, float], wd: tuple[float, float]) -> tuple[Array, Array]:
         D = C + w[0] * G_lp + w[1] * G_hp
         K_eff = K + wd[0] * G_lp + wd[1] * G_hp if (wd[0] or wd[1]) else K
         return D, K_eff
 
+    def nonlinear(q: Array, v: Array, w: tuple[float, float]
+                  ) -> list[tuple[NDArray[np.intp], Array, Array, Array]]:
+        return [(fo.dofs, *fo.evaluate(phys(q, fo.dofs), phys(v, fo.dofs), w[0], w[1]))
+                for fo in forces]
+
     w, wd = speed.speeds(0.0), speed.accelerations(0.0)
     D, K_eff = linear_parts(w, wd)
-    f_total = external(0.0, w, wd)
+    f_total = external(w, wd)
     for dofs, fnl, _, _ in nonlinear(q, v, w):
-        f_total[dofs] += fnl
+        if T is None:
+            f_total[dofs] += fnl
+        else:
+            f_total += T[dofs].T @ fnl
     a = sla.cho_solve(sla.cho_factor(M), f_total - D @ v - K_eff @ q)
 
-    nl_dofs = np.unique(np.concatenate([fo.dofs for fo in forces])) if forces else None
+    nl_dofs = (np.unique(np.concatenate([fo.dofs for fo in forces]))
+               if forces and not reduced else None)
+    pos = {int(d): i for i, d in enumerate(nl_dofs)} if nl_dofs is not None else {}
     c0, c1 = 1.0 / (BETA * h * h), GAMMA / (BETA * h)
     lu = None
+    J_lin = np.zeros((n, n))
     Z = None
-    result = SimulationResult.start(system, rec_names, rec_dofs, record_all, dt * record_every)
-    result.append(0.0, q, v, w)
+    result = SimulationResult.start(rec_names, rec_dofs, record_all, dt * record_every)
+
+    def record(t: float) -> None:
+        full = (q, v) if T is None else (T @ q, T @ v)
+        result.append(t, phys(q, rec_dofs), phys(v, rec_dofs), w,
+                      *(full if record_all else (None, None)))
+
+    record(0.0)
     status, message = "ok", ""
     for step in tqdm(range(1, n_steps + 1), disable=not progress, desc="Newmark", unit="step",
                      mininterval=0.5, leave=False):
         t = step * h
         w_old = w
         w, wd = speed.speeds(t), speed.accelerations(t)
-        for k, r in enumerate(("LP", "HP")):
-            theta[r] += 0.5 * h * (w_old[k] + w[k])
+        for k in range(2):
+            theta[k] += 0.5 * h * (w_old[k] + w[k])
         if lu is None or not speed.constant:
             D, K_eff = linear_parts(w, wd)
-            lu = sla.lu_factor(c0 * M + c1 * D + K_eff)
+            J_lin = c0 * M + c1 * D + K_eff
+            lu = sla.lu_factor(J_lin)
             Z = sla.lu_solve(lu, np.eye(n)[:, nl_dofs]) if nl_dofs is not None else None
-        f_ext = external(t, w, wd)
+        f_ext = external(w, wd)
         q_n, v_n, a_n = q, v, a
         q = q_n + h * v_n + 0.5 * h * h * a_n  # predictor (constant acceleration)
         converged = False
@@ -196,10 +233,16 @@ def simulate(
             r = f_ext - M @ a - D @ v - K_eff @ q
             if not forces:
                 dq = sla.lu_solve(lu, r)
-            else:
+            elif T is not None:  # reduced: small dense Newton system
+                J = J_lin.copy()
+                for dofs, fnl, k_nl, c_nl in nonlinear(q, v, w):
+                    Td = T[dofs]
+                    r += Td.T @ fnl
+                    J += Td.T @ (k_nl + c1 * c_nl) @ Td
+                dq = np.linalg.solve(J, r)
+            else:  # full: LU of the linear part + Woodbury on the few nonlinear DOFs
                 assert nl_dofs is not None and Z is not None
                 J_nl = np.zeros((nl_dofs.size, nl_dofs.size))
-                pos = {int(d): i for i, d in enumerate(nl_dofs)}
                 for dofs, fnl, k_nl, c_nl in nonlinear(q, v, w):
                     r[dofs] += fnl
                     ii = np.array([pos[int(d)] for d in dofs])
@@ -222,21 +265,22 @@ def simulate(
             status = "diverged"
             message = f"Newton did not converge in {max_newton} iterations at t = {t:.6g} s"
             break
-        peak = float(np.max(np.abs(q[trans])))
+        peak = float(np.max(np.abs(phys(q, trans))))
         if peak > divergence_limit:
             status = "diverged"
             message = (f"displacement {peak:.3g} m exceeds divergence_limit "
                        f"{divergence_limit:.3g} m at t = {t:.6g} s")
             break
         if rub_clearance is not None and seal is not None:
-            e = np.hypot(q[seal[0]] - q[seal[4]], q[seal[1]] - q[seal[5]])
+            qs = phys(q, seal)
+            e = float(np.hypot(qs[0] - qs[4], qs[1] - qs[5]))
             if e > rub_clearance:
                 status = "rub"
                 message = (f"relative displacement {e:.3g} m at the seal exceeds the "
                            f"clearance {rub_clearance:.3g} m at t = {t:.6g} s")
                 break
         if step % record_every == 0:
-            result.append(t, q, v, w)
+            record(t)
     return result.finish(status, message, t_end)
 
 

@@ -63,18 +63,21 @@ class SimulationResult:
 
     # ------------------------------------------------------------ building (integrator)
     @classmethod
-    def start(cls, system: Any, channels: list[str], dofs: NDArray[np.intp], record_all: bool,
+    def start(cls, channels: list[str], dofs: NDArray[np.intp], record_all: bool,
               dt: float) -> SimulationResult:
         return cls(channels=tuple(channels), dofs=dofs, record_all=record_all, dt=dt)
 
-    def append(self, t: float, q: Array, v: Array, w: tuple[float, float]) -> None:
+    def append(self, t: float, q_rec: Array, v_rec: Array, w: tuple[float, float],
+               q_all: Array | None = None, v_all: Array | None = None) -> None:
+        """Add one kept step (recorded channels, and the full state if asked for)."""
         self._t.append(t)
-        self._q.append(q[self.dofs].copy())
-        self._v.append(v[self.dofs].copy())
+        self._q.append(np.array(q_rec, dtype=np.float64))
+        self._v.append(np.array(v_rec, dtype=np.float64))
         self._w.append(w)
         if self.record_all:
-            self._qa.append(q.copy())
-            self._va.append(v.copy())
+            assert q_all is not None and v_all is not None
+            self._qa.append(np.array(q_all, dtype=np.float64))
+            self._va.append(np.array(v_all, dtype=np.float64))
 
     def finish(self, status: str, message: str, t_end: float) -> SimulationResult:
         self.t = np.array(self._t)

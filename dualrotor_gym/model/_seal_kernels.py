@@ -1,0 +1,284 @@
+"""Numba kernels of the inter-shaft graphite seal (private; see :mod:`dualrotor_gym.model.seal`).
+
+Every function here is ``@njit(cache=True)``, takes float64 arrays and scalars, and writes its
+results into preallocated output arrays. Nothing here validates input: the public wrappers in
+``seal.py`` do. The equations and the sign convention are those of
+``shared/design/seal-model.md``; the symbols below follow it.
+
+Layout of the 8 seal DOFs (``q``, ``qd``) and of the generalised forces (``out``)::
+
+    q   = [xL, yL, thxL, thyL, xH, yH, thxH, thyH]          (m, rad)
+    out = [FxL, FyL, MxL, MyL, FxH, FyH, MxH, MyH]          (N, N m)
+
+Faces. Face ``i`` has a normal sign ``face_sign[i]`` (+1: the paper's face, whose compression
+grows when the LP ring moves towards +z relative to the HP ring; -1: the opposite face) and an
+axial offset ``face_offset[i]`` (m, along +z) from the two seal nodes. A face at offset ``d``
+sees the node DOFs through ``q_f = T(d) q`` with, per rotor,
+``x_f = x + d*thy``, ``y_f = y - d*thx`` (a beam has ``thy = dx/dz``, ``thx = -dy/dz``), and its
+load acts on the nodes as ``T(d)^T f`` (virtual work), which adds the moment ``(-d*Fy, d*Fx)``
+of the face's lateral force about each node.
+
+Quadrature. On each face the compression is ``m + R*cos(a - phi)`` (a constant plus one
+sinusoid), so the contact set is found in closed form: all of the circle when ``m >= R``
+(uniform periodic rule of ``n_uniform`` points, exact for the trigonometric polynomial part),
+nothing when ``m <= -R`` (zero load), else the arc ``|a - phi| <= acos(-m/R)``, integrated with
+the Gauss-Legendre rule ``gl_x, gl_w`` mapped onto it, or, for an arc longer than half the
+circle, as the circle minus the gap (see :func:`contact_nodes`). The pressure vanishes at the
+ends of the arc, so the derivative of the load is the integral of the derivative of the
+integrand over the same arc (no boundary terms): the Jacobian kernel uses the same nodes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts):
+    """Write quadrature nodes (rad) and weights (rad) for the contact set into ang, wts.
+
+    The contact set is ``{a : m + R*cos(a - phi) >= 0}`` with ``R >= 0``; the rule is meant
+    for integrands ``(m + R*cos(a - phi)) * h(a)`` with ``h`` smooth and periodic. Returns the
+    number of nodes written (at most ``n_uniform + len(gl_x)``); 0 when contact is lost all
+    around. An arc of half-width ``beta = acos(-m/R) <= pi/2`` gets Gauss-Legendre directly.
+    A longer arc is written as the whole circle (uniform rule) minus its gap (Gauss-Legendre,
+    negative weights): the same integral, as the linear pressure vanishes at the arc ends, but
+    Gauss-Legendre then never spans more than half the circle (on a near-full arc it converges
+    much more slowly than the periodic rule), and the rule tends continuously to the
+    full-contact one as the gap closes.
+    """
+    if m <= -R:  # contact lost all around (includes m = R = 0: no load at all)
+        return 0
+    n = 0
+    if m < R:
+        beta = math.acos(-m / R)  # half-width of the contact arc, in (0, pi)
+        if beta <= 0.5 * math.pi:
+            for k in range(gl_x.shape[0]):
+                ang[k] = phi + beta * gl_x[k]
+                wts[k] = beta * gl_w[k]
+            return gl_x.shape[0]
+        gap = math.pi - beta  # half-width of the gap, centred on phi + pi
+        for k in range(gl_x.shape[0]):
+            ang[k] = phi + math.pi + gap * gl_x[k]
+            wts[k] = -gap * gl_w[k]
+        n = gl_x.shape[0]
+    h = _TWO_PI / n_uniform  # full circle: uniform periodic rule
+    for k in range(n_uniform):
+        ang[n + k] = phi + k * h
+        wts[n + k] = h
+    return n + n_uniform
+
+
+@njit(cache=True)
+def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
+          ang, wts, f, dfdq, dfdqd, want_jac):
+    """Add one face's load (and its derivatives) in face coordinates ``qe, qde`` to f, dfdq, dfdqd.
+
+    ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here).
+    """
+    xL, yL, txL, tyL, xH, yH, txH, tyH = qe[0], qe[1], qe[2], qe[3], qe[4], qe[5], qe[6], qe[7]
+    ex = xL - xH
+    ey = yL - yH
+    dtx = txL - txH
+    dty = tyL - tyH
+    exd = qde[0] - qde[4]
+    eyd = qde[1] - qde[5]
+    W = wL - wH
+    c0 = -txL * ey + tyL * ex
+    # sgn*dz(a) = sgn*c0 + sgn*r*dtx*sin a - sgn*r*dty*cos a = sgn*c0 + R*cos(a - phi)
+    bs = sgn * r * dtx
+    bc = -sgn * r * dty
+    R = math.hypot(bs, bc)
+    phi = math.atan2(bs, bc)
+    m = z0 + sgn * c0
+    n = contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts)
+    kp = k_s / _TWO_PI  # N/m per radian of arc
+    G = np.empty(8)  # d(dz)/dq
+    dp = np.empty(8)
+    for k in range(n):
+        a = ang[k]
+        w = wts[k]
+        s = math.sin(a)
+        c = math.cos(a)
+        XL = r * c - ex
+        YL = r * s - ey
+        dz = sgn * (c0 + r * dtx * s - r * dty * c)
+        p = kp * (z0 + dz)  # < 0 at nodes of the gap (see contact_nodes): intended
+        vx = exd - W * r * s + wL * ey
+        vy = eyd + W * r * c - wL * ex
+        D = math.sqrt(vx * vx + vy * vy + eps * eps)
+        tx = vx / D
+        ty = vy / D
+        fx = -mu * p * tx
+        fy = -mu * p * ty
+        f[0] += w * fx
+        f[1] += w * fy
+        f[4] -= w * fx
+        f[5] -= w * fy
+        f[2] += w * (-sgn * YL * p)
+        f[3] += w * (sgn * XL * p)
+        f[6] += w * (sgn * r * s * p)
+        f[7] += w * (-sgn * r * c * p)
+        if lateral:  # lateral part of the normal load -sgn*p*n_L, n_L = (thyL, -thxL, 1)
+            f[0] += w * (-sgn * tyL * p)
+            f[1] += w * (sgn * txL * p)
+            f[4] -= w * (-sgn * tyL * p)
+            f[5] -= w * (sgn * txL * p)
+        if not want_jac:
+            continue
+        G[0] = tyL
+        G[1] = -txL
+        G[2] = YL
+        G[3] = -XL
+        G[4] = -tyL
+        G[5] = txL
+        G[6] = -r * s
+        G[7] = r * c
+        for j in range(8):
+            dp[j] = kp * sgn * G[j]
+        # d(v/D)/dv = I/D - v v^T / D^3
+        D3 = D * D * D
+        txx = 1.0 / D - vx * vx / D3
+        txy = -vx * vy / D3
+        tyy = 1.0 / D - vy * vy / D3
+        for j in range(8):
+            # friction: dv/dq only through wL*ey (vx) and -wL*ex (vy)
+            dvx = 0.0
+            dvy = 0.0
+            if j == 1:
+                dvx = wL
+            elif j == 5:
+                dvx = -wL
+            elif j == 0:
+                dvy = -wL
+            elif j == 4:
+                dvy = wL
+            dtxj = txx * dvx + txy * dvy
+            dtyj = txy * dvx + tyy * dvy
+            dfx = -mu * (dp[j] * tx + p * dtxj)
+            dfy = -mu * (dp[j] * ty + p * dtyj)
+            dYL = -1.0 if j == 1 else (1.0 if j == 5 else 0.0)
+            dXL = -1.0 if j == 0 else (1.0 if j == 4 else 0.0)
+            dfdq[0, j] += w * dfx
+            dfdq[1, j] += w * dfy
+            dfdq[4, j] -= w * dfx
+            dfdq[5, j] -= w * dfy
+            dfdq[2, j] += w * (-sgn * (dYL * p + YL * dp[j]))
+            dfdq[3, j] += w * (sgn * (dXL * p + XL * dp[j]))
+            dfdq[6, j] += w * (sgn * r * s * dp[j])
+            dfdq[7, j] += w * (-sgn * r * c * dp[j])
+            if lateral:
+                dlx = -sgn * ((p if j == 3 else 0.0) + tyL * dp[j])
+                dly = sgn * ((p if j == 2 else 0.0) + txL * dp[j])
+                dfdq[0, j] += w * dlx
+                dfdq[1, j] += w * dly
+                dfdq[4, j] -= w * dlx
+                dfdq[5, j] -= w * dly
+        # friction against the rates: dv/dqd = (e0 - e4, e1 - e5)
+        gx = -mu * p * txx  # d fx / d exd
+        gxy = -mu * p * txy  # d fx / d eyd = d fy / d exd
+        gy = -mu * p * tyy  # d fy / d eyd
+        dfdqd[0, 0] += w * gx
+        dfdqd[0, 4] -= w * gx
+        dfdqd[0, 1] += w * gxy
+        dfdqd[0, 5] -= w * gxy
+        dfdqd[1, 0] += w * gxy
+        dfdqd[1, 4] -= w * gxy
+        dfdqd[1, 1] += w * gy
+        dfdqd[1, 5] -= w * gy
+    if want_jac:  # Newton's third law for the friction on the HP ring
+        for j in range(8):
+            dfdqd[4, j] = -dfdqd[0, j]
+            dfdqd[5, j] = -dfdqd[1, j]
+
+
+@njit(cache=True)
+def _offset_matrix(d, T):
+    """Write ``T(d)`` (8x8): per rotor ``x_f = x + d*thy``, ``y_f = y - d*thx``."""
+    T[:, :] = 0.0
+    for i in range(8):
+        T[i, i] = 1.0
+    for b in (0, 4):
+        T[b, b + 3] = d
+        T[b + 1, b + 2] = -d
+
+
+@njit(cache=True)
+def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
+               gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac):
+    """Sum the faces; ``out_k = -dF/dq`` and ``out_c = -dF/dqd`` when want_jac."""
+    nmax = gl_x.shape[0] + n_uniform
+    ang = np.empty(nmax)
+    wts = np.empty(nmax)
+    T = np.empty((8, 8))
+    qe = np.empty(8)
+    qde = np.empty(8)
+    f = np.empty(8)
+    fq = np.empty((8, 8))
+    fqd = np.empty((8, 8))
+    out[:] = 0.0
+    if want_jac:
+        out_k[:, :] = 0.0
+        out_c[:, :] = 0.0
+    for i in range(face_sign.shape[0]):
+        _offset_matrix(face_offset[i], T)
+        for a in range(8):
+            sq = 0.0
+            sqd = 0.0
+            for b in range(8):
+                sq += T[a, b] * q[b]
+                sqd += T[a, b] * qd[b]
+            qe[a] = sq
+            qde[a] = sqd
+        f[:] = 0.0
+        fq[:, :] = 0.0
+        fqd[:, :] = 0.0
+        _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[i], lateral, gl_x, gl_w,
+              n_uniform, ang, wts, f, fq, fqd, want_jac)
+        # generalised load on the nodes: T^T f; its Jacobian: T^T (df/dq_f) T
+        for a in range(8):
+            acc = 0.0
+            for b in range(8):
+                acc += T[b, a] * f[b]
+            out[a] += acc
+        if want_jac:
+            for a in range(8):
+                for b in range(8):
+                    acck = 0.0
+                    accc = 0.0
+                    for u in range(8):
+                        if T[u, a] == 0.0:
+                            continue
+                        for v in range(8):
+                            acck += T[u, a] * fq[u, v] * T[v, b]
+                            accc += T[u, a] * fqd[u, v] * T[v, b]
+                    out_k[a, b] -= acck
+                    out_c[a, b] -= accc
+
+
+@njit(cache=True)
+def seal_load_kernel(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
+                     lateral, gl_x, gl_w, n_uniform, out):
+    """Seal load (8,) into ``out``; see the module docstring for the arguments' meaning.
+
+    q, qd: (8,) float64 (m, rad; m/s, rad/s); wL, wH: spin speeds (rad/s); k_s (N/m);
+    z0 = N0/k_s (m); mu (-); r: contact radius (m); eps: velocity regularisation (m/s);
+    face_sign, face_offset: (n_faces,) float64 (+-1; m); lateral: bool; gl_x, gl_w:
+    Gauss-Legendre nodes and weights on [-1, 1]; n_uniform: points of the full-contact rule.
+    """
+    dummy = np.empty((1, 1))
+    _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral, gl_x, gl_w,
+               n_uniform, out, dummy, dummy, False)
+
+
+@njit(cache=True)
+def seal_jacobian_kernel(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
+                         lateral, gl_x, gl_w, n_uniform, out, out_k, out_c):
+    """Seal load (8,) into ``out``, ``-dF/dq`` and ``-dF/dqd`` (8x8) into out_k and out_c."""
+    _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral, gl_x, gl_w,
+               n_uniform, out, out_k, out_c, True)
