@@ -142,15 +142,25 @@ def simulate(
         q, v = T.T @ (system.M @ q), T.T @ (system.M @ v)
     n = q.size
 
+    row_cache: dict[bytes, Array] = {}
+
+    def rows(dofs: NDArray[np.intp]) -> Array:
+        """Rows of T for physical DOFs ``dofs`` (cached: the same few sets every step)."""
+        assert T is not None
+        key = np.asarray(dofs, dtype=np.intp).tobytes()
+        if key not in row_cache:
+            row_cache[key] = np.ascontiguousarray(T[dofs])
+        return row_cache[key]
+
     def phys(x: Array, dofs: NDArray[np.intp]) -> Array:
-        return x[dofs] if T is None else T[dofs] @ x
+        return x[dofs] if T is None else rows(dofs) @ x
 
     rec_dofs, rec_names = _record_dofs(system)
     trans = np.concatenate([np.arange(0, n_phys, N_DOF_NODE), np.arange(1, n_phys, N_DOF_NODE)])
     seal = system.seal_dofs() if system.spec.seal is not None else None
     unb = [(u, system.dof(u.rotor, u.node, "x"), 0 if u.rotor == "LP" else 1)
            for u in unbalance]
-    unb_rows = None if T is None or not unb else T[[ix for _, ix, _ in unb]]
+    unb_x = np.array([ix for _, ix, _ in unb], dtype=np.intp)
 
     n_steps = round(t_end / dt)
     h = dt
@@ -170,10 +180,9 @@ def simulate(
                 f[ix] += fx[i]
                 f[ix + 1] += fy[i]
             return f
-        if unb_rows is None:
+        if not unb:
             return np.zeros(n)
-        rows_y = T[[ix + 1 for _, ix, _ in unb]]
-        return np.asarray(unb_rows.T @ fx + rows_y.T @ fy)
+        return np.asarray(rows(unb_x).T @ fx + rows(unb_x + 1).T @ fy)
 
     def linear_parts(w: tuple[float, float], wd: tuple[float, float]) -> tuple[Array, Array]:
         D = C + w[0] * G_lp + w[1] * G_hp
@@ -192,7 +201,7 @@ def simulate(
         if T is None:
             f_total[dofs] += fnl
         else:
-            f_total += T[dofs].T @ fnl
+            f_total += rows(dofs).T @ fnl
     a = sla.cho_solve(sla.cho_factor(M), f_total - D @ v - K_eff @ q)
 
     nl_dofs = (np.unique(np.concatenate([fo.dofs for fo in forces]))
@@ -236,7 +245,7 @@ def simulate(
             elif T is not None:  # reduced: small dense Newton system
                 J = J_lin.copy()
                 for dofs, fnl, k_nl, c_nl in nonlinear(q, v, w):
-                    Td = T[dofs]
+                    Td = rows(dofs)
                     r += Td.T @ fnl
                     J += Td.T @ (k_nl + c1 * c_nl) @ Td
                 dq = np.linalg.solve(J, r)

@@ -1,0 +1,101 @@
+"""Reduced-order model: Galerkin properties, static correction exactness, accuracy vs full."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from dualrotor_gym.errors import ParameterError
+from dualrotor_gym.model.assembly import RotorSystem, assemble
+from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.model.integrate import simulate
+from dualrotor_gym.model.modal import rpm_to_rad_s
+from dualrotor_gym.model.reduction import ReducedModel, default_retained_dofs, reduce_model
+from dualrotor_gym.model.seal import SealForce, SealParams
+
+
+@pytest.fixture(scope="module")
+def system() -> RotorSystem:
+    return assemble()
+
+
+def _eig_hz(M, K, D):  # type: ignore[no-untyped-def]
+    n = M.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+    lam = sla.eigvals(a)
+    return np.sort(lam[lam.imag > 1e-6].imag) / (2 * np.pi)
+
+
+def test_galerkin_properties(system: RotorSystem) -> None:
+    rom = reduce_model(system, 20)
+    r = rom.n_dof
+    assert r == 20 + default_retained_dofs(system).size
+    # the basis is M-orthonormal and K-orthogonal (tolerance: round-off of 244-term sums)
+    np.testing.assert_allclose(rom.M, np.eye(r), atol=1e-10)
+    assert np.max(np.abs(rom.K - np.diag(np.diag(rom.K)))) <= 1e-9 * np.max(np.abs(rom.K))
+    for g in rom.G.values():
+        np.testing.assert_allclose(g, -g.T, atol=1e-12 * np.max(np.abs(g)))
+    np.testing.assert_allclose(rom.C, rom.C.T, atol=1e-12 * np.max(np.abs(rom.C)))
+
+
+def test_static_correction_is_exact_at_retained_dofs(system: RotorSystem) -> None:
+    """The static shape of a unit load at a retained DOF is in the basis, so the Galerkin
+    static solution for that load equals the full one (everywhere, not only there)."""
+    rom = reduce_model(system, 6)
+    for dof in rom.retained_dofs[::5]:
+        f = np.zeros(system.n_dof)
+        f[dof] = 1.0
+        q_full = np.linalg.solve(system.K, f)
+        q_rom = rom.T @ np.linalg.solve(rom.K, rom.T.T @ f)
+        np.testing.assert_allclose(q_rom, q_full, atol=1e-9 * np.max(np.abs(q_full)))
+
+
+def test_frequencies_converge_to_full(system: RotorSystem) -> None:
+    wl, wh = rpm_to_rad_s(10780.0), rpm_to_rad_s(14000.0)
+    full = _eig_hz(system.M, system.K, system.damping(wl, wh))[:14]
+    errs = []
+    for n_modes in (10, 20, 40, 60):
+        rom = reduce_model(system, n_modes)
+        f = _eig_hz(rom.M, rom.K, rom.damping(wl, wh))[:14]
+        errs.append(np.max(np.abs(f - full) / full))
+    # Galerkin errors shrink as the basis grows (observed: 7.6e-2, 2.2e-3, 7.0e-4, 1.2e-5;
+    # the slowest are the HP pitching modes, whose shapes change most with gyroscopics)
+    assert errs[0] > errs[1] > errs[2] > errs[3]
+    # "accurate" here means 1e-4 (0.01%), below the 0.05% FE-reference standard: at the
+    # operating point the lowest 14 modes (to 325 Hz) need 60 non-rotating modes for it
+    assert errs[3] < 1e-4
+    assert errs[2] > 1e-4  # and 40 do not: the mode count matters
+
+
+def test_full_basis_reproduces_the_full_model() -> None:
+    small = assemble()
+    rom = reduce_model(small, small.n_dof - 1)  # with the static shapes: a complete basis
+    wl, wh = 800.0, 1000.0
+    f_full = _eig_hz(small.M, small.K, small.damping(wl, wh))[:20]
+    f_rom = _eig_hz(rom.M, rom.K, rom.damping(wl, wh))[:20]
+    np.testing.assert_allclose(f_rom, f_full, rtol=1e-8)
+
+
+def test_reduced_unbalance_response_with_seal_matches_full(system: RotorSystem) -> None:
+    """Same run on both models (seal and unbalance): support histories agree."""
+    wl, wh = rpm_to_rad_s(10780.0), rpm_to_rad_s(14000.0)
+    seal = SealForce(SealParams(k_s=1e7, N0=50.0, mu=0.3, r_s=0.04), system.seal_dofs())
+    unb = [Unbalance("LP", 33, 1e-4), Unbalance("HP", 17, 5e-5, phase=0.5)]
+    args = dict(unbalance=unb, forces=[seal], t_end=0.03, dt=5e-5)
+    full = simulate(system, ConstantSpeed(wl, wh), **args)  # type: ignore[arg-type]
+    rom = simulate(reduce_model(system, 60), ConstantSpeed(wl, wh), **args)  # type: ignore[arg-type]
+    assert full.status == rom.status == "ok"
+    for ch in ("2#.x", "3#.y"):
+        a, b = full.channel(ch), rom.channel(ch)
+        # 60 modes reach ~2 kHz; forcing is at 180-233 Hz: the truncated modes respond
+        # quasi-statically and the static shapes at the supports capture it: 1% of peak
+        assert np.max(np.abs(a - b)) < 1e-2 * np.max(np.abs(a))
+
+
+def test_reduce_errors(system: RotorSystem) -> None:
+    with pytest.raises(ParameterError, match="n_modes must be in"):
+        reduce_model(system, 0)
+    with pytest.raises(ParameterError, match="retained_dofs must lie in"):
+        reduce_model(system, 5, retained_dofs=np.array([10**6]))
+    assert isinstance(reduce_model(system, 5), ReducedModel)
