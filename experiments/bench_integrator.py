@@ -33,16 +33,15 @@ def main() -> None:
     speed = ConstantSpeed(rpm_to_rad_s(system.spec.lp_rpm), rpm_to_rad_s(system.spec.hp_rpm))
     seal = SealForce(SealParams(k_s=args.k_s, N0=50.0, mu=0.3, r_s=0.04), system.seal_dofs())
     unb = [Unbalance("LP", 33, 1e-4), Unbalance("HP", 17, 5e-5, phase=0.5)]
-    kw = dict(unbalance=unb, forces=[seal], t_end=args.t_end, dt=args.dt)
     simulate(system, speed, t_end=2 * args.dt, dt=args.dt, forces=[seal])  # JIT warm-up
     t0 = time.perf_counter()
-    full = simulate(system, speed, **kw)  # type: ignore[arg-type]
+    full = simulate(system, speed, args.t_end, args.dt, unbalance=unb, forces=[seal])
     t_full = time.perf_counter() - t0
     t0 = time.perf_counter()
     rom_model = reduce_model(system, args.modes)
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
-    rom = simulate(rom_model, speed, **kw)  # type: ignore[arg-type]
+    rom = simulate(rom_model, speed, args.t_end, args.dt, unbalance=unb, forces=[seal])
     t_rom = time.perf_counter() - t0
     steps = round(args.t_end / args.dt)
     print(f"default model, seal k_s = {args.k_s:.3g} N/m, {steps} steps of {args.dt:g} s")

@@ -47,7 +47,10 @@ class NonlinearForce(Protocol):
     """A force acting on a few DOFs: ``evaluate`` returns ``(F, K_nl, C_nl)`` with
     ``K_nl = -dF/dq`` and ``C_nl = -dF/dq'`` on those DOFs."""
 
-    dofs: NDArray[np.intp]
+    @property
+    def dofs(self) -> NDArray[np.intp]:
+        """Physical DOFs the force acts on."""
+        ...
 
     def evaluate(self, q: Array, v: Array, lp_speed: float, hp_speed: float
                  ) -> tuple[Array, Array, Array]: ...
