@@ -99,3 +99,42 @@ def test_critical_speed_counts(sweep: CampbellResult, system: RotorSystem) -> No
     assert [c.label for c in hp] == ["H1+", "H2+"]  # paper: 2 HP criticals
     for c in lp + hp:
         assert c.rotor == c.excitation and c.whirl == "FW"
+
+
+def _total_mass(sysm: RotorSystem) -> float:
+    """u'Mu for a rigid unit translation in x of every node: the total mass, kg."""
+    u = np.zeros(sysm.n_dof)
+    u[0::4] = 1.0
+    return float(u @ sysm.M @ u)
+
+
+def test_refine_preserves_the_model() -> None:
+    from dualrotor_gym.model.spec import refine
+
+    spec = load_spec()
+    base = RotorSystem.from_spec(spec)
+    np.testing.assert_array_equal(RotorSystem.from_spec(refine(spec, 1)).K, base.K)
+    fine = RotorSystem.from_spec(refine(spec, 3))
+    # splitting is exact for the mass (the 6-point Gauss rule integrates a cone's quadratic
+    # area exactly): only round-off differs
+    assert _total_mass(fine) == pytest.approx(_total_mass(base), rel=1e-12)
+    assert spec.seal is not None
+    assert fine.seal_dofs()[0] == 4 * 3 * spec.seal.lp_node  # LP nodes come first
+
+
+def test_default_mesh_discretisation_error() -> None:
+    """Mesh convergence of the shipped mesh at the operating point (documented in
+    docs/default_model.md): errors against a 4x refined mesh fall at O(h^2) (the conical
+    Timoshenko elements; uniform ones converge at O(h^4)) and stay below 0.5%."""
+    from dualrotor_gym.model.spec import refine
+
+    spec = load_spec()
+    wl, wh = rpm_to_rad_s(spec.lp_rpm), rpm_to_rad_s(spec.hp_rpm)
+    f = {k: modal_analysis(RotorSystem.from_spec(refine(spec, k)), wl, wh, n_modes=14)
+         .frequency_hz for k in (1, 2, 4)}
+    e1 = np.abs(f[1] - f[4]) / f[4]
+    e2 = np.abs(f[2] - f[4]) / f[4]
+    assert np.max(e1) < 5e-3  # observed 0.39% (L5-, LP shaft bending)
+    # halving h cuts the error ~4-5x (O(h^2) with a 4x-refined reference): require > 3x
+    big = e1 > 1e-4
+    assert np.all(e1[big] / e2[big] > 3.0)

@@ -487,3 +487,37 @@ def load_spec(path: str | Path | None = None) -> RotorSystemSpec:
         return spec_from_dict(data)
     except SpecError as exc:
         raise SpecError(f"{source}: {exc}") from exc
+
+
+def refine(spec: RotorSystemSpec, factor: int) -> RotorSystemSpec:
+    """The same rotor system with every beam element split into ``factor`` equal parts.
+
+    Conical elements are split along their linear diameter variation; disks, bearings and
+    the seal move to the corresponding nodes (local node ``i`` becomes ``i * factor``).
+    Used for mesh-convergence checks of a rotor file.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
+        raise SpecError(f"factor must be an integer >= 1, got {factor!r}")
+    rotors = []
+    for r in spec.rotors:
+        els = []
+        for e in r.elements:
+            for k in range(factor):
+                a, b = k / factor, (k + 1) / factor
+                els.append(BeamSpec(
+                    L=e.L / factor, od=e.od + (e.od_right - e.od) * a,
+                    id=e.id + (e.id_right - e.id) * a, od_right=e.od + (e.od_right - e.od) * b,
+                    id_right=e.id + (e.id_right - e.id) * b, material=e.material))
+        disks = tuple(DiskSpec(node=d.node * factor, m=d.m, Id=d.Id, Ip=d.Ip, name=d.name)
+                      for d in r.disks)
+        rotors.append(RotorSpec(name=r.name, z0=r.z0, elements=tuple(els), disks=disks))
+    bearings = tuple(
+        BearingSpec(**{**b.__dict__, "node": b.node * factor,
+                       "link_node": None if b.link_node is None else b.link_node * factor})
+        for b in spec.bearings)
+    seal = None if spec.seal is None else SealLocation(spec.seal.lp_node * factor,
+                                                       spec.seal.hp_node * factor)
+    return RotorSystemSpec(name=spec.name, lp_rpm=spec.lp_rpm, hp_rpm=spec.hp_rpm,
+                           alpha=spec.alpha, beta=spec.beta, damping_scope=spec.damping_scope,
+                           rotors=tuple(rotors), bearings=bearings, seal=seal,
+                           materials=spec.materials)
