@@ -249,7 +249,8 @@ def _branch_eigen(system: RotorSystem, speed: float, ratio: float, lam0: complex
     k = next(i for i, d in enumerate(blocks) if np.argmax(np.abs(shape0)) in d)
     dofs = blocks[k]
     a = block_state_matrix(system, k, speed, ratio * speed)
-    v0 = np.concatenate([shape0[dofs], lam0 * shape0[dofs]])
+    z0 = np.concatenate([shape0[dofs], lam0 * shape0[dofs]])
+    v0 = z0.real + z0.imag  # ARPACK works in real arithmetic on a real matrix
     try:
         lam, vec = eigs(a, k=1, sigma=lam0, v0=v0, tol=1e-13)
         shape = np.zeros(system.n_dof, dtype=np.complex128)

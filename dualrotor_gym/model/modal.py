@@ -41,8 +41,16 @@ WHIRL_MIN_AMPLITUDE = 0.02
 WHIRL_TOLERANCE = 1e-3
 # Fraction of the modal kinetic energy a rotor must hold for the mode to be "its" mode.
 ROTOR_DOMINANCE = 0.9
-# Eigenvalues with |lambda| below this (rad/s) are rigid-body modes of a free rotor.
-RIGID_BODY_TOL = 1e-3
+# Rigid-body modes of a free rotor (K singular): a zero eigenvalue with a Jordan block comes
+# out of the solver at about sqrt(eps) * |lambda|_max (1e-3 to 1e-2 rad/s on fine meshes),
+# so when a rotor is unsupported (see has_rigid_body_modes), |lambda| below
+# RIGID_BODY_REL * max|lambda| is a rigid-body mode. A supported rotor has none and nothing
+# is filtered: its lowest mode may lie far below max|lambda| (a disk on a light shaft).
+RIGID_BODY_REL = 1e-6
+# Overdamped (real) pairs come out with round-off imaginary parts of about
+# sqrt(eps) * |lambda| for double roots: Im(lambda) <= OSCILLATORY_REL * |lambda| (damping
+# ratio above 1 - 5e-13) counts as non-oscillatory.
+OSCILLATORY_REL = 1e-6
 
 
 def rpm_to_rad_s(rpm: float) -> float:
@@ -69,6 +77,31 @@ def uncoupled_blocks(system: RotorSystem) -> tuple[NDArray[np.intp], ...]:
     if any(np.any(m[np.ix_(a, b)]) or np.any(m[np.ix_(b, a)]) for m in mats):
         return (np.arange(system.n_dof),)
     return (a, b)
+
+
+@functools.lru_cache(maxsize=16)
+def has_rigid_body_modes(system: RotorSystem) -> bool:
+    """True when some rotor (or group of rotors joined by inter-shaft bearings) is not held
+    against rigid motion: fewer than two grounded bearing nodes with ``kxx > 0`` and
+    ``kyy > 0`` at distinct axial positions. (A structural test: an eigenvalue ratio cannot
+    tell a free rotor from a very stiff, light shaft on soft bearings.)
+    """
+    group = {name: name for name in system.rotor_names}
+
+    def root(r: str) -> str:
+        while group[r] != r:
+            r = group[r]
+        return r
+
+    for b in system.spec.bearings:
+        if b.link_rotor is not None:
+            group[root(b.rotor)] = root(b.link_rotor)
+    grounded: dict[str, set[float]] = {root(r): set() for r in system.rotor_names}
+    for b in system.spec.bearings:
+        if b.link_rotor is None and b.kxx > 0 and b.kyy > 0:
+            z = system.nodes[system.node_index(b.rotor, b.node)].z
+            grounded[root(b.rotor)].add(z)
+    return any(len(zs) < 2 for zs in grounded.values())
 
 
 @functools.lru_cache(maxsize=16)
@@ -250,8 +283,10 @@ def modal_analysis(
     Returns
     -------
     ModalResult
-        Rigid-body (``|lambda| < RIGID_BODY_TOL``) and overdamped (real) eigenvalues are
-        left out: only oscillatory lateral modes are reported.
+        Rigid-body (``|lambda| < RIGID_BODY_REL * max|lambda|``, only when ``K`` is
+        singular) and overdamped
+        (``Im(lambda) <= OSCILLATORY_REL * |lambda|``) eigenvalues are left out: only
+        oscillatory lateral modes are reported.
     """
     lp_speed = check_finite("lp_speed", lp_speed)
     hp_speed = check_finite("hp_speed", hp_speed)
@@ -265,8 +300,12 @@ def modal_analysis(
         lams.append(lam_k)
         vecs.append(full)
     lam, vec = np.concatenate(lams), np.concatenate(vecs, axis=1)
-    # oscillatory members with Im > 0; overdamped pairs (Im ~ 0) are not lateral modes
-    keep = (lam.imag > 1e-9 * np.maximum(np.abs(lam), 1.0)) & (np.abs(lam) > RIGID_BODY_TOL)
+    # oscillatory members with Im > 0; overdamped pairs (Im ~ 0) and rigid-body modes are
+    # not vibration modes
+    mag = np.abs(lam)
+    keep = lam.imag > OSCILLATORY_REL * mag
+    if has_rigid_body_modes(system):
+        keep &= mag > RIGID_BODY_REL * mag.max()
     lam, vec = lam[keep], vec[:, keep]
     order = np.argsort(lam.imag)
     if n_modes is not None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +23,7 @@ from dualrotor_gym.model.modal import ModalResult, modal_analysis
 from dualrotor_gym.model.seal import SealParams, seal_linearisation
 
 Array = NDArray[np.float64]
+SCANNABLE = ("k_s", "N0", "mu", "r_s")  # numeric SealParams fields a map can vary
 
 
 def with_seal(system: RotorSystem, lp_speed: float, hp_speed: float,
@@ -85,16 +87,17 @@ def stability_map(system: RotorSystem, lp_speed: float, hp_speed: float, base: S
     ``n_modes`` limits the modes searched to the lowest ones (None: all, including the
     highest FE modes, which a discretised shaft models poorly).
     """
-    fields = {f.name for f in dataclasses.fields(SealParams)}
     for name in (x_name, y_name):
-        if name not in fields:
-            raise ParameterError(f"unknown SealParams field {name!r} (have: {sorted(fields)})")
+        if name not in SCANNABLE:
+            raise ParameterError(f"unknown SealParams field {name!r} to scan "
+                                 f"(allowed: {', '.join(SCANNABLE)})")
     xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     g = np.empty((ys.size, xs.size))
     f = np.empty_like(g)
     for i, yv in enumerate(ys):
         for j, xv in enumerate(xs):
-            p = dataclasses.replace(base, **{x_name: float(xv), y_name: float(yv)})
+            change: dict[str, Any] = {x_name: float(xv), y_name: float(yv)}
+            p = dataclasses.replace(base, **change)
             m = seal_modes(system, lp_speed, hp_speed, p, n_modes=n_modes)
             g[i, j], k = growth_rate(m)
             f[i, j] = m.frequency_hz[k]

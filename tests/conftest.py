@@ -1,0 +1,77 @@
+"""Shared builders of small rotor descriptions for the model tests.
+
+The builders return plain dicts in the shape of the TOML rotor file (see
+``dualrotor_gym.model.spec.spec_from_dict``), so a test can still edit any field before
+validating; ``build_system`` validates and assembles one. They are exposed as
+session-scoped fixtures that return the builder functions (session scope keeps them usable
+inside hypothesis tests).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import pytest
+
+from dualrotor_gym.model.assembly import RotorSystem
+from dualrotor_gym.model.spec import spec_from_dict
+
+STEEL = {"E": 2.1e11, "poisson": 0.3, "rho": 7800.0}
+
+
+def uniform_rotor_dict(name: str = "LP", *, length: float = 1.0, od: float = 0.05,
+                       id_: float = 0.0, n_el: int = 10, z0: float = 0.0,
+                       material: str = "steel",
+                       disks: Sequence[dict[str, Any]] = ()) -> dict[str, Any]:
+    """A rotor of ``n_el`` equal uniform elements (total ``length``, m)."""
+    el = {"L": length / n_el, "od": od, "id": id_, "material": material}
+    return {"name": name, "z0": z0, "elements": [dict(el) for _ in range(n_el)],
+            "disks": [dict(d) for d in disks]}
+
+
+def bearing_dict(name: str, rotor: str, node: int, k: float, c: float = 0.0,
+                 **extra: Any) -> dict[str, Any]:
+    """An isotropic bearing (``kxx = kyy = k``, ``cxx = cyy = c``); ``extra`` adds fields."""
+    return {"name": name, "rotor": rotor, "node": node, "kxx": k, "kyy": k,
+            "cxx": c, "cyy": c, **extra}
+
+
+def system_dict(rotors: Sequence[dict[str, Any]], bearings: Sequence[dict[str, Any]] = (),
+                *, materials: dict[str, dict[str, float]] | None = None,
+                alpha: float = 0.0, beta: float = 0.0, scope: str = "global",
+                name: str = "test model") -> dict[str, Any]:
+    """A complete rotor description (default material: ``STEEL`` under the name "steel")."""
+    return {
+        "name": name,
+        "operating": {"lp_rpm": 0.0, "hp_rpm": 0.0},
+        "damping": {"alpha": alpha, "beta": beta, "scope": scope},
+        "materials": {k: dict(v) for k, v in (materials or {"steel": STEEL}).items()},
+        "rotors": list(rotors),
+        "bearings": list(bearings),
+    }
+
+
+def build_system(d: dict[str, Any], **kwargs: Any) -> RotorSystem:
+    """Validate ``d`` and assemble it (kwargs go to ``RotorSystem.from_spec``)."""
+    return RotorSystem.from_spec(spec_from_dict(d), **kwargs)
+
+
+@pytest.fixture(scope="session")
+def uniform_rotor() -> Callable[..., dict[str, Any]]:
+    return uniform_rotor_dict
+
+
+@pytest.fixture(scope="session")
+def bearing() -> Callable[..., dict[str, Any]]:
+    return bearing_dict
+
+
+@pytest.fixture(scope="session")
+def rotor_system() -> Callable[..., dict[str, Any]]:
+    return system_dict
+
+
+@pytest.fixture(scope="session")
+def build() -> Callable[..., RotorSystem]:
+    return build_system
