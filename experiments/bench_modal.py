@@ -2,7 +2,8 @@
 
 Run: ``python experiments/bench_modal.py [SPEC.toml] [--repeat N]``. Prints wall times
 (best of N) and, measured in the same run, the speed-up of solving the uncoupled rotors
-as separate eigenproblems over one coupled dense solve. No timing is asserted anywhere:
+as separate eigenproblems over one dense solve of the whole system. "One modal solve"
+includes whirl and rotor classification of every mode. No timing is asserted anywhere:
 machines are noisy; read the ratios.
 """
 
@@ -17,7 +18,13 @@ import scipy.linalg as sla
 
 from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.campbell import campbell
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s, state_matrix
+from dualrotor_gym.model.modal import (
+    block_state_matrix,
+    modal_analysis,
+    rpm_to_rad_s,
+    state_matrix,
+    uncoupled_blocks,
+)
 from dualrotor_gym.model.spec import load_spec
 
 
@@ -44,6 +51,9 @@ def main() -> None:
     modal_analysis(system, lp, hp)  # warm the per-system caches
     t_modal = best_of(lambda: modal_analysis(system, lp, hp), args.repeat)
     t_dense = best_of(lambda: sla.eig(state_matrix(system, lp, hp)), args.repeat)
+    n_blocks = len(uncoupled_blocks(system))
+    t_split = best_of(lambda: [sla.eig(block_state_matrix(system, k, lp, hp))
+                               for k in range(n_blocks)], args.repeat)
     speeds = np.linspace(0.0, rpm_to_rad_s(1.2 * spec.lp_rpm), 50)
     t_camp = best_of(lambda: campbell(system, speeds, n_modes=14,
                                       find_critical_speeds=False), 1)
@@ -55,8 +65,9 @@ def main() -> None:
     print(f"read + validate TOML          {1e3 * t_load:9.2f} ms")
     print(f"assemble M, K, C, G_LP, G_HP  {1e3 * t_asm:9.2f} ms")
     print(f"one modal solve (all modes)   {1e3 * t_modal:9.2f} ms")
-    print(f"  dense coupled eig alone     {1e3 * t_dense:9.2f} ms  "
-          f"(ratio dense / split solve with whirl+rotor: {t_dense / t_modal:5.2f}x)")
+    print(f"  eigensolver, one dense solve {1e3 * t_dense:8.2f} ms")
+    print(f"  eigensolver, {n_blocks} uncoupled blocks {1e3 * t_split:6.2f} ms  "
+          f"(speed-up of the split: {t_dense / t_split:5.2f}x)")
     print(f"50-speed Campbell, tracking   {t_camp:9.2f} s")
     print(f"50-speed Campbell + criticals {t_camp_crit:9.2f} s "
           f"({len(c.critical_speeds)} crossings refined)")

@@ -9,15 +9,25 @@ inside hypothesis tests).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import pytest
+from threadpoolctl import threadpool_limits
 
 from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.spec import spec_from_dict
 
 STEEL = {"E": 2.1e11, "poisson": 0.3, "rho": 7800.0}
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _single_threaded_blas() -> Iterator[None]:
+    """One BLAS thread for the whole suite: its matrices are small (<= 500 states), where
+    threads cost more than they give, and on a loaded 2-core machine OpenBLAS threads made
+    the eigen-solves up to 70x slower."""
+    with threadpool_limits(1):
+        yield
 
 
 def uniform_rotor_dict(name: str = "LP", *, length: float = 1.0, od: float = 0.05,

@@ -17,7 +17,6 @@ With K_FAC = 1e10 that is 2e-9 n^2; it is added to the predictions below.
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import numpy as np
@@ -30,20 +29,6 @@ from dualrotor_gym.model.modal import modal_analysis
 E_STEEL, NU, RHO = 2.1e11, 0.3, 7800.0
 G_STEEL = E_STEEL / (2.0 * (1.0 + NU))
 K_FAC = 1e10  # pinned support stiffness / (EI/L^3); 1e11 starts to show round-off (~1e-8)
-
-
-@pytest.fixture(autouse=True, scope="module")
-def _single_threaded_blas():
-    """One BLAS thread: these eigenproblems are small (<= 330 states), and on a loaded
-    2-core machine OpenBLAS threads made them up to 70x slower."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        ctx = contextlib.nullcontext()
-    else:
-        ctx = threadpool_limits(1)
-    with ctx:
-        yield
 
 
 def section(od: float, id_: float = 0.0) -> tuple[float, float]:

@@ -8,7 +8,6 @@ materials E = 70..300 GPa, nu = 0.2..0.45, rho = 2500..9000 kg/m^3.
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import numpy as np
@@ -33,20 +32,6 @@ FEW = settings(max_examples=12, deadline=None, derandomize=True,
 # round-off of sums of O(10) element contributions of similar size: a few eps (2.2e-16)
 ROUND = 1e-13
 EPS = float(np.finfo(float).eps)
-
-
-@pytest.fixture(autouse=True, scope="module")
-def _single_threaded_blas():
-    """One BLAS thread: the matrices are tiny, and on a loaded 2-core machine OpenBLAS
-    threads made the eigen-solves up to 70x slower."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        ctx = contextlib.nullcontext()
-    else:
-        ctx = threadpool_limits(1)
-    with ctx:
-        yield
 
 
 # ----------------------------------------------------------------------------- strategies

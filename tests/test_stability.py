@@ -80,4 +80,11 @@ def test_stability_map_shape_and_monotonicity(system: RotorSystem) -> None:
 
 def test_without_seal_the_model_is_stable(system: RotorSystem) -> None:
     m = modal_analysis(system, WL, WH)
-    assert growth_rate(m)[0] < 0
+    # the default model has no Rayleigh damping yet, so its highest shaft modes (tens of kHz,
+    # nodes at the bearings) are undamped: Re(lambda) = 0 up to the eigensolver's round-off,
+    # ~eps * |lambda|_max = 5e-11 1/s. Nothing may grow beyond that.
+    lam_max = float(np.max(np.abs(m.eigenvalues)))
+    assert growth_rate(m)[0] <= 1e-14 * lam_max
+    # and the seal-free modes up to 500 Hz are all damped
+    low = m.frequency_hz < 500.0
+    assert np.all(m.eigenvalues.real[low] < 0)
