@@ -5,6 +5,7 @@ Subcommands
 demo      the main job: modal summary and Campbell diagram of the default engine model
 modal     damped modes at one operating point (``--json`` for the machine contract)
 campbell  Campbell diagram along the operating speed ratio (PNG and/or ``--json``)
+simulate  time response with seal and unbalance (``--json`` for the machine contract)
 
 Speeds are given in rpm here (the user-facing unit); the model works in rad/s.
 """
@@ -140,6 +141,56 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"\nwrote {out / 'campbell.png'}, {out / 'mode_shapes.png'}, {out / 'rotor.png'}")
     return 0
 
+# Unbalance defaults: ISO 1940 balance grade G2.5 (e*w = 2.5 mm/s) at the operating speeds
+# of the default model, on the fan (42 kg) and the first HP turbine disk (22 kg).
+G25 = 2.5e-3  # m/s
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from dualrotor_gym.analysis.summary import reference_frequencies, support_summary
+    from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
+    from dualrotor_gym.model.integrate import NonlinearForce, simulate
+    from dualrotor_gym.model.reduction import reduce_model
+    from dualrotor_gym.model.seal import SealForce, SealParams
+
+    system = _system(args.spec)
+    spec = system.spec
+    lp = rpm_to_rad_s(spec.lp_rpm if args.lp_rpm is None else args.lp_rpm)
+    hp = rpm_to_rad_s(spec.hp_rpm if args.hp_rpm is None else args.hp_rpm)
+    forces: list[NonlinearForce] = []
+    if args.k_s > 0:
+        if spec.seal is None:
+            raise SpecError("--k-s > 0 needs a [seal] node pair in the rotor file")
+        forces.append(SealForce(SealParams(k_s=args.k_s, N0=args.n0, mu=args.mu,
+                                           r_s=args.r_s), system.seal_dofs()))
+    unbalance = []
+    for rotor, node, mag in (("LP", args.unbalance_lp_node, args.unbalance_lp),
+                             ("HP", args.unbalance_hp_node, args.unbalance_hp)):
+        if mag is None or node is None or rotor not in system.rotor_names:
+            continue
+        unbalance.append(Unbalance(rotor, node, mag))
+    model = reduce_model(system, args.modes) if args.model == "reduced" else system
+    res = simulate(model, ConstantSpeed(lp, hp), args.t_end, args.dt, unbalance=unbalance,
+                   forces=forces, divergence_limit=args.divergence_limit,
+                   record_every=args.record_every, progress=not args.json)
+    if args.out:
+        res.save(args.out)
+    supports = support_summary(res, reference_frequencies(system, lp, hp))
+    doc = {"status": res.status, "message": res.message, "t_end": res.t_end,
+           "t_stop": float(res.t[-1]) if res.t.size else 0.0, "supports": supports}
+    if args.json:
+        print(json.dumps(doc, indent=1))
+    else:
+        print(f"status: {res.status} {res.message}".rstrip())
+        for name, sup in supports.items():
+            tops = ", ".join(f"{p['frequency_hz']:.1f} Hz ({p['label'] or '?'})"
+                             for p in sup["peaks"][:4])
+            print(f"  {name}: peak {sup['peak_m']:.3e} m, rms {sup['rms_m']:.3e} m, "
+                  f"{sup['whirl']}; {tops}")
+        if args.out:
+            print(f"wrote {args.out}")
+    return 0
+
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="dualrotor-gym", description=__doc__.splitlines()[0])
@@ -168,6 +219,34 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--n-speeds", type=_positive_int, default=41)
     c.add_argument("--n-modes", type=_positive_int, default=14)
     c.set_defaults(func=cmd_campbell)
+
+    s = sub.add_parser("simulate", help="time response with the seal (Newmark)")
+    s.add_argument("spec", nargs="?", help="rotor TOML file (default: shipped engine model)")
+    s.add_argument("--lp-rpm", type=_nonneg_float, help="LP speed, rpm (default: file's)")
+    s.add_argument("--hp-rpm", type=_nonneg_float, help="HP speed, rpm (default: file's)")
+    s.add_argument("--k-s", type=_nonneg_float, default=1e7,
+                   help="seal axial stiffness, N/m (0: no seal)")
+    s.add_argument("--mu", type=_nonneg_float, default=0.3, help="friction coefficient")
+    s.add_argument("--n0", type=_nonneg_float, default=50.0, help="seal preload, N")
+    s.add_argument("--r-s", type=_nonneg_float, default=0.04,
+                   help="seal contact radius, m (default: the LP shaft's outer radius at the "
+                        "default model's seal, provisional until calibrated)")
+    s.add_argument("--unbalance-lp", type=_nonneg_float, default=42.0 * G25 / 1128.9,
+                   help="LP unbalance, kg m (default: G2.5 on the 42 kg fan)")
+    s.add_argument("--unbalance-lp-node", type=int, default=1, help="LP unbalance node")
+    s.add_argument("--unbalance-hp", type=_nonneg_float, default=22.0 * G25 / 1466.1,
+                   help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
+    s.add_argument("--unbalance-hp-node", type=int, default=17, help="HP unbalance node")
+    s.add_argument("--t-end", type=_nonneg_float, default=0.5, help="duration, s")
+    s.add_argument("--dt", type=_nonneg_float, default=5e-5, help="time step, s")
+    s.add_argument("--model", choices=("full", "reduced"), default="reduced")
+    s.add_argument("--modes", type=_positive_int, default=60, help="modes of the ROM")
+    s.add_argument("--record-every", type=_positive_int, default=1)
+    s.add_argument("--divergence-limit", type=_nonneg_float, default=5e-3,
+                   help="largest admissible displacement, m")
+    s.add_argument("--out", help="save the histories to this .npz file")
+    s.add_argument("--json", action="store_true", help="machine-readable summary")
+    s.set_defaults(func=cmd_simulate)
     return p
 
 

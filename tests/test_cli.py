@@ -134,3 +134,32 @@ def test_installed_entry_point_runs() -> None:
     out = subprocess.run([sys.executable, "-m", "dualrotor_gym.cli", "modal", "--n-modes", "3",
                           "--json"], capture_output=True, text=True, check=True)
     assert len(json.loads(out.stdout)["modes"]) == 3
+
+
+def test_simulate_json_contract(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    out = tmp_path / "run.npz"
+    assert main(["simulate", "--t-end", "0.05", "--dt", "1e-4", "--k-s", "1e7", "--json",
+                 "--out", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] in ("ok", "diverged", "rub") and doc["t_end"] == pytest.approx(0.05)
+    assert set(doc["supports"]) == {"1#", "2#", "3#", "4#", "5#"}
+    for sup in doc["supports"].values():
+        assert sup["peak_m"] >= sup["rms_m"] > 0
+        assert sup["whirl"] in ("FW", "BW", "mixed")
+        amps = [p["amplitude_m"] for p in sup["peaks"]]
+        assert amps == sorted(amps, reverse=True)
+        for p in sup["peaks"]:
+            assert p["frequency_hz"] > 0 and (p["label"] is None or isinstance(p["label"], str))
+    assert out.exists()
+
+
+def test_simulate_reports_divergence(capsys: pytest.CaptureFixture[str]) -> None:
+    """An unstable seal (k_s 5e7, mu 0.5: the fan's forward mode grows at ~10/s in the
+    current, uncalibrated model) passes a 0.1 mm limit, 50x its unbalance response, and the
+    run stops with a status, not NaN."""
+    assert main(["simulate", "--t-end", "0.8", "--dt", "1e-4", "--k-s", "5e7", "--mu", "0.5",
+                 "--divergence-limit", "1e-4", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "diverged" and "divergence_limit" in doc["message"]
+    assert doc["t_stop"] < 0.8
+    assert max(s["peak_m"] for s in doc["supports"].values()) <= 1e-4

@@ -1,0 +1,1 @@
+"""Post-processing of simulations: spectra, peak labels, orbits and whirl."""
