@@ -138,3 +138,15 @@ def test_default_mesh_discretisation_error() -> None:
     # halving h cuts the error ~4-5x (O(h^2) with a 4x-refined reference): require > 3x
     big = e1 > 1e-4
     assert np.all(e1[big] / e2[big] > 3.0)
+
+
+def test_seal_defaults_and_damping(system: RotorSystem) -> None:
+    seal = system.spec.seal
+    assert seal is not None
+    assert (seal.r_s, seal.k_s, seal.N0, seal.mu) == (0.04, 2e7, 50.0, 0.3)
+    # LP shaft outer radius at the seal node's element: r_s sits on it (within 1 mm)
+    lp = system.spec.rotor("LP")
+    assert abs(lp.elements[seal.lp_node].od / 2 - seal.r_s) < 1e-3
+    # damping ratios "a few percent at most" below 250 Hz at the operating point
+    m = modal_analysis(system, rpm_to_rad_s(10780.0), rpm_to_rad_s(14000.0), n_modes=14)
+    assert np.all((m.damping_ratio > 0) & (m.damping_ratio < 0.06))

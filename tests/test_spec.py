@@ -119,6 +119,8 @@ def spec_to_dict(spec: RotorSystemSpec) -> dict[str, Any]:
         d["bearings"].append(bd)
     if spec.seal is not None:
         d["seal"] = {"lp_node": spec.seal.lp_node, "hp_node": spec.seal.hp_node}
+        d["seal"].update({k: getattr(spec.seal, k) for k in ("r_s", "k_s", "N0", "mu")
+                          if getattr(spec.seal, k) is not None})
     return d
 
 
@@ -485,3 +487,24 @@ def test_bad_toml_file_names_file_and_field(tmp_path, snippet, replacement, matc
     # the message is prefixed by the file so a user knows which file is wrong
     with pytest.raises(SpecError, match="^" + re.escape(str(p)) + ": " + match):
         load_spec(p)
+
+
+@pytest.mark.parametrize(("key", "value", "match"), [
+    ("r_s", -0.01, r"^seal\.r_s must be > 0"),
+    ("k_s", 0.0, r"^seal\.k_s must be > 0"),
+    ("N0", -1.0, r"^seal\.N0 must be >= 0"),
+    ("mu", float("nan"), r"^seal\.mu must be finite"),
+])
+def test_seal_parameter_validation(key: str, value: float, match: str) -> None:
+    from importlib import resources
+
+    import tomllib
+
+    from dualrotor_gym.model.spec import load_spec
+
+    text = resources.files("dualrotor_gym.data").joinpath("default_engine.toml").read_text()
+    d = tomllib.loads(text)
+    d["seal"][key] = value
+    with pytest.raises(SpecError, match=match):
+        spec_from_dict(d)
+    assert load_spec().seal is not None

@@ -71,8 +71,11 @@ def test_stability_map_shape_and_monotonicity(system: RotorSystem) -> None:
     smap = stability_map(system, WL, WH, base, "k_s", np.array([1e7, 3e7, 5e7]),
                          "mu", np.array([0.1, 0.5]), n_modes=20)
     assert smap.growth.shape == (2, 3)
-    # more friction-tilt coupling (k_s * mu) -> less stable, along each axis
-    assert np.all(np.diff(smap.growth, axis=1) > 0)
+    # at mu = 0.5 the least stable mode is the fan's forward mode, driven by the
+    # friction-tilt coupling kappa = mu*k_s*r_s/2: its growth rises with k_s. (At low mu the
+    # least stable mode is a backward one that the seal's friction damps, so no monotonicity
+    # in k_s holds there.) More friction is less stable at every k_s.
+    assert np.all(np.diff(smap.growth[1]) > 0)
     assert np.all(smap.growth[1] > smap.growth[0])
     with pytest.raises(ParameterError, match="unknown SealParams field"):
         stability_map(system, WL, WH, base, "k", np.array([1.0]), "mu", np.array([0.1]))

@@ -14,6 +14,7 @@ so a typo never passes silently.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 from collections.abc import Mapping
@@ -238,10 +239,28 @@ class BearingSpec:
 
 @dataclass(frozen=True)
 class SealLocation:
-    """The node pair between which the inter-shaft seal acts (local node indices)."""
+    """The inter-shaft seal: its node pair (local node indices) and optional defaults.
+
+    Attributes
+    ----------
+    lp_node, hp_node : int
+        Seal nodes on the LP and HP rotors.
+    r_s : float or None
+        Contact radius, m.
+    k_s : float or None
+        Total axial stiffness of the spring element, N/m (the paper's k_s).
+    N0 : float or None
+        Preload, N.
+    mu : float or None
+        Friction coefficient.
+    """
 
     lp_node: int
     hp_node: int
+    r_s: float | None = None
+    k_s: float | None = None
+    N0: float | None = None
+    mu: float | None = None
 
 
 @dataclass(frozen=True)
@@ -442,12 +461,18 @@ def spec_from_dict(data: Mapping[str, Any]) -> RotorSystemSpec:
 
     seal = None
     if "seal" in t:
-        st = _table("seal", t["seal"], {"lp_node", "hp_node"}, {"lp_node", "hp_node"})
+        st = _table("seal", t["seal"], {"lp_node", "hp_node", "r_s", "k_s", "N0", "mu"},
+                    {"lp_node", "hp_node"})
         if "HP" not in by_name:
             raise SpecError("seal: needs both an LP and an HP rotor")
         _, lpn = _check_node("seal", by_name, "lp_rotor", "LP", "lp_node", st["lp_node"])
         _, hpn = _check_node("seal", by_name, "hp_rotor", "HP", "hp_node", st["hp_node"])
-        seal = SealLocation(lp_node=lpn, hp_node=hpn)
+        opt: dict[str, float | None] = {}
+        for key, lo, lo_open in (("r_s", 0.0, True), ("k_s", 0.0, True), ("N0", 0.0, False),
+                                 ("mu", 0.0, False)):
+            opt[key] = (_number(f"seal.{key}", st[key], lo=lo, lo_open=lo_open)
+                        if key in st else None)
+        seal = SealLocation(lp_node=lpn, hp_node=hpn, **opt)
     return RotorSystemSpec(name=name, lp_rpm=lp_rpm, hp_rpm=hp_rpm, alpha=alpha, beta=beta,
                            damping_scope=scope, rotors=tuple(rotors), bearings=bearings,
                            seal=seal, materials=materials)
@@ -515,8 +540,8 @@ def refine(spec: RotorSystemSpec, factor: int) -> RotorSystemSpec:
         BearingSpec(**{**b.__dict__, "node": b.node * factor,
                        "link_node": None if b.link_node is None else b.link_node * factor})
         for b in spec.bearings)
-    seal = None if spec.seal is None else SealLocation(spec.seal.lp_node * factor,
-                                                       spec.seal.hp_node * factor)
+    seal = None if spec.seal is None else dataclasses.replace(
+        spec.seal, lp_node=spec.seal.lp_node * factor, hp_node=spec.seal.hp_node * factor)
     return RotorSystemSpec(name=spec.name, lp_rpm=spec.lp_rpm, hp_rpm=spec.hp_rpm,
                            alpha=spec.alpha, beta=spec.beta, damping_scope=spec.damping_scope,
                            rotors=tuple(rotors), bearings=bearings, seal=seal,

@@ -17,6 +17,8 @@ from typing import Any
 STEEL = {"E": 2.11e11, "G": 8.1154e10, "rho": 7810.0}  # [assumed] structural steel
 LP_RPM = 10780.0  # [paper] Sec. 4
 HP_RPM = 14000.0  # [inferred] the text's "1400 rpm" read as a typo (see docs/default_model.md)
+ALPHA = 5.5  # 1/s, Rayleigh mass coefficient [calibrated, see build()]
+BETA = 1.0e-6  # s, Rayleigh stiffness coefficient [assumed]
 
 
 @dataclass(frozen=True)
@@ -92,7 +94,10 @@ def build(t: Tuning = Tuning()) -> dict[str, Any]:
     return {
         "name": "Default aero-engine dual rotor (after Xiao et al. 2024)",
         "operating": {"lp_rpm": LP_RPM, "hp_rpm": HP_RPM},
-        "damping": {"alpha": 0.0, "beta": 0.0, "scope": "global"},
+        # [calibrated] against the paper's five stability observations (with the linearised
+        # seal; see docs/default_model.md): any alpha in [4, 9) 1/s at beta = 1e-6 s agrees
+        # with all five; alpha sits mid-window. beta damps the highest shaft modes.
+        "damping": {"alpha": ALPHA, "beta": BETA, "scope": "global"},
         "materials": {"steel": STEEL},
         "rotors": [
             {"name": "LP", "z0": 0.0, "elements": lp_el, "disks": lp_disks},
@@ -105,5 +110,8 @@ def build(t: Tuning = Tuning()) -> dict[str, Any]:
             brg("4#", "HP", 23, 6.0e7 * t.k_hp),
             brg("5#", "LP", 36, 3.0e7 * t.k_lp_rear),
         ],
-        "seal": {"lp_node": 27, "hp_node": 19},
+        # [assumed] r_s: the LP shaft's outer radius at the seal (od 79.2 mm); k_s, N0, mu:
+        # the paper's reference case (Sec. 3.2-3.3, Fig. 12)
+        "seal": {"lp_node": 27, "hp_node": 19, "r_s": 0.04, "k_s": 2.0e7, "N0": 50.0,
+                 "mu": 0.3},
     }
