@@ -73,3 +73,14 @@ def test_bad_input() -> None:
         amplitude_spectrum(np.full(16, np.nan), DT)
     with pytest.raises(ParameterError, match="dt must be > 0"):
         amplitude_spectrum(np.zeros(16), -1.0)
+
+
+def test_tone_amplitude_finds_a_small_known_line() -> None:
+    from dualrotor_gym.analysis.spectra import tone_amplitude
+
+    x = 1e-5 * np.cos(2 * np.pi * 233.3 * T) + 2e-8 * np.sin(2 * np.pi * 179.67 * T + 1.0)
+    # the 2e-8 line is 500x below the main one, so peak picking (2% floor) drops it; its
+    # direct estimate is exact up to the main tone's Hann sidelobe leakage at 107 bins away
+    # (~1e-5 * (1/107)^3 * few = 1e-11): 1% of 2e-8 bounds it
+    assert tone_amplitude(x, DT, 179.67) == pytest.approx(2e-8, rel=1e-2)
+    assert tone_amplitude(x, DT, 233.3) == pytest.approx(1e-5, rel=1e-3)

@@ -154,3 +154,19 @@ def orbit_whirl(x: ArrayLike, y: ArrayLike, dominance: float = 0.6) -> str:
     if e_bw / total > dominance:
         return "BW"
     return "mixed"
+
+
+def tone_amplitude(x: ArrayLike, dt: float, frequency_hz: float) -> float:
+    """Amplitude of the component of ``x`` at exactly ``frequency_hz`` (signal unit).
+
+    The Hann-windowed discrete-time Fourier transform evaluated at that frequency: exact for
+    a sinusoid there, with the window's sidelobes (falling as 1/k^3) keeping other tones out.
+    Use it for a known line (1x LP, 1x HP) however small, where peak picking would drop it.
+    """
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.ndim != 1 or arr.size < 8 or not np.all(np.isfinite(arr)):
+        raise ParameterError("x must be finite and 1-D with at least 8 samples")
+    w = np.hanning(arr.size)
+    t = np.arange(arr.size) * dt
+    c = np.sum(w * (arr - arr.mean()) * np.exp(-2j * np.pi * frequency_hz * t))
+    return float(2.0 * np.abs(c) / w.sum())

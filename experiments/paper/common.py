@@ -1,0 +1,63 @@
+"""Shared set-up of the paper-reproduction scripts (Xiao et al., Mathematics 2024, 12, 454).
+
+Every script builds the shipped default model and the seal and unbalance the same way, so
+the figures differ only in the parameters the paper varies (k_s, mu, N0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from dualrotor_gym.model.assembly import RotorSystem, assemble
+from dualrotor_gym.model.excitation import Unbalance
+from dualrotor_gym.model.modal import rpm_to_rad_s
+from dualrotor_gym.model.seal import SealForce, SealParams
+
+OUT = Path(__file__).resolve().parent / "figures"
+G25 = 2.5e-3  # m/s: ISO 1940 balance grade G2.5 (e * w)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One seal parameter set of the paper (Sec. 3)."""
+
+    k_s: float  # N/m
+    mu: float
+    N0: float  # N
+    figure: str
+
+    @property
+    def tag(self) -> str:
+        return f"ks{self.k_s:.0e}_mu{self.mu:g}_N0{self.N0:g}".replace("+0", "")
+
+
+CASES = {
+    "8a": Case(1e7, 0.3, 50.0, "Fig. 8a"),
+    "8b": Case(2e7, 0.3, 50.0, "Fig. 8b"),
+    "8c": Case(5e7, 0.3, 50.0, "Fig. 8c"),
+    "9a": Case(2e7, 0.05, 50.0, "Fig. 9a"),
+    "9b": Case(2e7, 0.5, 50.0, "Fig. 9b"),
+    "10a": Case(2e7, 0.3, 10.0, "Fig. 10a"),
+    "10b": Case(2e7, 0.3, 100.0, "Fig. 10b"),
+}
+
+
+def system() -> RotorSystem:
+    return assemble()
+
+
+def seal(sysm: RotorSystem, case: Case) -> SealForce:
+    assert sysm.spec.seal is not None and sysm.spec.seal.r_s is not None
+    return SealForce(SealParams(k_s=case.k_s, N0=case.N0, mu=case.mu, r_s=sysm.spec.seal.r_s),
+                     sysm.seal_dofs())
+
+
+def unbalance(sysm: RotorSystem) -> list[Unbalance]:
+    """G2.5 unbalance on the fan (LP node 1) and the first HP turbine disk (HP node 17) at
+    the operating speeds (the paper gives no magnitudes)."""
+    wl, wh = rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm)
+    fan = next(d for d in sysm.spec.rotor("LP").disks if d.name == "fan")
+    hpt = next(d for d in sysm.spec.rotor("HP").disks if d.name == "HPT1")
+    return [Unbalance("LP", fan.node, fan.m * G25 / wl),
+            Unbalance("HP", hpt.node, hpt.m * G25 / wh, phase=0.0)]
