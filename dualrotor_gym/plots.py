@@ -94,16 +94,17 @@ def plot_campbell(c: CampbellResult, ax: Axes | None = None,
 
 
 def _deflection(system: RotorSystem, shape: np.ndarray) -> np.ndarray:
-    """Real, signed deflection of each node along the orbit's major axis."""
+    """Signed orbit size of each node: the semi-major axis ``(|X+iY| + |X-iY|)/2``, with
+    the sign of the node's motion relative to the largest one (in phase or opposed)."""
     x = shape[0::N_DOF_NODE]
     y = shape[1::N_DOF_NODE]
-    # direction of the largest nodal motion: project every node's complex (x, y) on it
-    k = int(np.argmax(np.abs(x) ** 2 + np.abs(y) ** 2))
+    semi_major = 0.5 * (np.abs(x + 1j * y) + np.abs(x - 1j * y))
+    k = int(np.argmax(semi_major))
     ref = np.array([x[k], y[k]])
     ref = ref / np.linalg.norm(ref)
     proj = np.conj(ref[0]) * x + np.conj(ref[1]) * y
-    phase = np.angle(proj[k])
-    return np.real(proj * np.exp(-1j * phase))
+    sign = np.sign(np.real(proj * np.conj(proj[k])))
+    return np.asarray(semi_major * np.where(sign == 0, 1.0, sign))
 
 
 def plot_mode_shapes(m: ModalResult, modes: list[int], ax: Axes | None = None,
@@ -128,7 +129,7 @@ def plot_mode_shapes(m: ModalResult, modes: list[int], ax: Axes | None = None,
         title = lab or f"mode {j + 1}"
         a.set_title(f"{title}: {m.frequency_hz[j]:.1f} Hz, {m.whirl[j]}, {m.rotor[j]}",
                     fontsize=9)
-        a.set_ylabel("deflection (-)")
+        a.set_ylabel("orbit size (-)")
         a.grid(alpha=0.3)
     axs[-1].set_xlabel("axial position z (m)")
     axs[0].legend(fontsize=8)
