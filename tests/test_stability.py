@@ -63,7 +63,7 @@ def test_linear_growth_rate_matches_nonlinear_simulation(system: RotorSystem) ->
     # Newmark's growth-rate error is O((w dt)^2) ~ 1e-3 at 59 Hz; the kernel's deviation
     # from its linearisation is O(amplitude/z0) ~ 1e-3; peak picking on a sampled sine
     # adds ~1e-3 scatter: 1% bounds them together
-    assert slope == pytest.approx(sigma, rel=1e-2)  # observed: 7.5119 vs 7.5098 1/s
+    assert slope == pytest.approx(sigma, rel=1e-2)  # observed: 4.0233 vs 4.0220 1/s
 
 
 def test_stability_map_shape_and_monotonicity(system: RotorSystem) -> None:
