@@ -36,7 +36,7 @@ def unbalance_phasors(system: RotorSystem, lp_speed: float, hp_speed: float,
         f[ix] = u.magnitude * w * w * np.exp(1j * u.phase)
         f[ix + 1] = -1j * u.magnitude * w * w * np.exp(1j * u.phase)
         q = np.linalg.solve(system.K - w * w * system.M + 1j * w * D, f)
-        out.append((w, q))
+        out.append((w, np.asarray(q, dtype=np.complex128)))
     return out
 
 
