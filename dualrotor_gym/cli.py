@@ -6,8 +6,12 @@ demo      the main job: modal summary and Campbell diagram of the default engine
 modal     damped modes at one operating point (``--json`` for the machine contract)
 campbell  Campbell diagram along the operating speed ratio (PNG and/or ``--json``)
 simulate  time response with seal and unbalance (``--json`` for the machine contract)
+waterfall steady-state spectra over a speed sweep along the speed ratio (PNG, ``--json``)
+stability linear seal stability over a k_s x mu grid: growth rates and boundary
 
-Speeds are given in rpm here (the user-facing unit); the model works in rad/s.
+Speeds are given in rpm here (the user-facing unit); the model works in rad/s. Seal
+parameters not given as options come from the rotor file's ``[seal]`` table, else from
+``SEAL_DEFAULTS``.
 """
 
 from __future__ import annotations
@@ -16,14 +20,19 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from dualrotor_gym.errors import ParameterError, SpecError
 from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.campbell import CampbellResult, campbell
-from dualrotor_gym.model.modal import ModalResult, modal_analysis, rpm_to_rad_s
+from dualrotor_gym.model.campbell import CampbellResult, campbell, mode_labels
+from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.model.spec import RotorSystemSpec
+
+if TYPE_CHECKING:
+    from dualrotor_gym.model.excitation import Unbalance
+    from dualrotor_gym.model.seal import SealParams
 
 
 def _system(spec: str | None) -> RotorSystem:
@@ -96,20 +105,6 @@ def _print_criticals(c: CampbellResult) -> None:
                   f"{cs.frequency_hz:8.2f} Hz")
 
 
-def operating_labels(m: ModalResult, c: CampbellResult) -> list[str]:
-    """Branch labels ("L1+", "H2+", ...) of ``m``'s modes, from a sweep through its speed."""
-    i = int(np.argmin(np.abs(c.lp_speeds - m.lp_speed)))
-    if abs(c.lp_speeds[i] - m.lp_speed) > 1e-9 * max(m.lp_speed, 1.0):
-        return [""] * m.n_modes
-    f_sweep = c.frequency_hz[i]
-    names = c.labels_at(i)
-    out = []
-    for f in m.frequency_hz:
-        k = int(np.argmin(np.abs(f_sweep - f)))
-        out.append(names[k] if abs(f_sweep[k] - f) <= 1e-6 * f else "")
-    return out
-
-
 def cmd_demo(args: argparse.Namespace) -> int:
     from dualrotor_gym.plots import plot_campbell, plot_mode_shapes, plot_rotor
 
@@ -125,7 +120,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     # the sweep's grid (0 to 1.2x operating, n_speeds points) passes the operating point
     # when (n_speeds - 1) is a multiple of 6; labels come from branches tracked from rest
     c = _run_campbell(system, None, args.n_speeds, max(args.n_modes, 14), progress=True)
-    labels = operating_labels(m, c)
+    labels = mode_labels(m, c)
     print()
     print(m.summary(labels))
     print()
@@ -145,33 +140,70 @@ def cmd_demo(args: argparse.Namespace) -> int:
 # of the default model, on the fan (42 kg) and the first HP turbine disk (22 kg).
 G25 = 2.5e-3  # m/s
 
+# Seal parameters when neither an option nor the rotor file's [seal] table gives one
+# (r_s: the LP shaft's outer radius at the default model's seal; provisional until the
+# seal calibration lands). Keys are SealParams fields; values N/m, N, -, m.
+SEAL_DEFAULTS = {"k_s": 1e7, "N0": 50.0, "mu": 0.3, "r_s": 0.04}
+_SEAL_OPTION = {"k_s": "k_s", "N0": "n0", "mu": "mu", "r_s": "r_s"}  # field -> args name
+
+
+def seal_values(args: argparse.Namespace, spec: RotorSystemSpec) -> dict[str, float]:
+    """Seal parameters (SealParams field -> value): the option when given, else the rotor
+    file's ``[seal]`` value, else :data:`SEAL_DEFAULTS`. Options a subcommand lacks count
+    as not given."""
+    out = {}
+    for name, opt in _SEAL_OPTION.items():
+        value = getattr(args, opt, None)
+        if value is None and spec.seal is not None:
+            value = getattr(spec.seal, name)
+        out[name] = float(SEAL_DEFAULTS[name] if value is None else value)
+    return out
+
+
+def seal_params(args: argparse.Namespace, spec: RotorSystemSpec) -> SealParams | None:
+    """The seal of a time simulation (see :func:`seal_values`); None when ``k_s`` is 0."""
+    from dualrotor_gym.model.seal import SealParams
+
+    values = seal_values(args, spec)
+    if values["k_s"] == 0.0:
+        return None
+    if spec.seal is None:
+        raise SpecError("--k-s > 0 needs a [seal] node pair in the rotor file (--k-s 0: no "
+                        "seal)")
+    return SealParams(k_s=values["k_s"], N0=values["N0"], mu=values["mu"], r_s=values["r_s"])
+
+
+def unbalances(args: argparse.Namespace, system: RotorSystem) -> list[Unbalance]:
+    """The ``--unbalance-*`` options as Unbalance objects (rotors the model has)."""
+    from dualrotor_gym.model.excitation import Unbalance
+
+    out = []
+    for rotor, node, mag in (("LP", args.unbalance_lp_node, args.unbalance_lp),
+                             ("HP", args.unbalance_hp_node, args.unbalance_hp)):
+        if mag is None or node is None or rotor not in system.rotor_names:
+            continue
+        out.append(Unbalance(rotor, node, mag))
+    return out
+
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from dualrotor_gym.analysis.summary import reference_frequencies, support_summary
-    from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
+    from dualrotor_gym.model.excitation import ConstantSpeed
     from dualrotor_gym.model.integrate import NonlinearForce, simulate
     from dualrotor_gym.model.reduction import reduce_model
-    from dualrotor_gym.model.seal import SealForce, SealParams
+    from dualrotor_gym.model.seal import SealForce
 
     system = _system(args.spec)
     spec = system.spec
     lp = rpm_to_rad_s(spec.lp_rpm if args.lp_rpm is None else args.lp_rpm)
     hp = rpm_to_rad_s(spec.hp_rpm if args.hp_rpm is None else args.hp_rpm)
-    forces: list[NonlinearForce] = []
-    if args.k_s > 0:
-        if spec.seal is None:
-            raise SpecError("--k-s > 0 needs a [seal] node pair in the rotor file")
-        forces.append(SealForce(SealParams(k_s=args.k_s, N0=args.n0, mu=args.mu,
-                                           r_s=args.r_s), system.seal_dofs()))
-    unbalance = []
-    for rotor, node, mag in (("LP", args.unbalance_lp_node, args.unbalance_lp),
-                             ("HP", args.unbalance_hp_node, args.unbalance_hp)):
-        if mag is None or node is None or rotor not in system.rotor_names:
-            continue
-        unbalance.append(Unbalance(rotor, node, mag))
+    params = seal_params(args, spec)
+    forces: list[NonlinearForce] = ([] if params is None
+                                    else [SealForce(params, system.seal_dofs())])
     model = reduce_model(system, args.modes) if args.model == "reduced" else system
-    res = simulate(model, ConstantSpeed(lp, hp), args.t_end, args.dt, unbalance=unbalance,
-                   forces=forces, divergence_limit=args.divergence_limit,
+    res = simulate(model, ConstantSpeed(lp, hp), args.t_end, args.dt,
+                   unbalance=unbalances(args, system), forces=forces,
+                   divergence_limit=args.divergence_limit,
                    record_every=args.record_every, progress=not args.json)
     if args.out:
         res.save(args.out)
@@ -190,6 +222,134 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if args.out:
             print(f"wrote {args.out}")
     return 0
+
+
+def cmd_waterfall(args: argparse.Namespace) -> int:
+    from dualrotor_gym.analysis.waterfall import waterfall
+
+    system = _system(args.spec)
+    spec = system.spec
+    lo = 0.5 * spec.lp_rpm if args.lp_rpm_min is None else args.lp_rpm_min
+    hi = spec.lp_rpm if args.lp_rpm_max is None else args.lp_rpm_max
+    if not 0 <= lo <= hi or hi <= 0:
+        raise ParameterError(f"need 0 <= --lp-rpm-min <= --lp-rpm-max and --lp-rpm-max > 0, "
+                             f"got {lo:g} and {hi:g} rpm")
+    speeds = np.linspace(rpm_to_rad_s(lo), rpm_to_rad_s(hi), args.n_speeds)
+    w = waterfall(args.spec, speeds, speed_ratio=args.speed_ratio,
+                  seal=seal_params(args, spec), unbalance=unbalances(args, system),
+                  channels=[f"{sup}.x" for sup in args.supports], settle=args.settle,
+                  window=args.window, dt=args.dt, model=args.model, n_modes=args.modes,
+                  f_max=args.f_max, divergence_limit=args.divergence_limit,
+                  rub_clearance=args.rub_clearance, n_jobs=args.jobs,
+                  progress=not args.json)
+    written = []
+    if args.save:
+        written.append(str(w.save(args.save)))
+    if args.out:
+        from dualrotor_gym.plots_response import plot_waterfalls
+
+        _save(plot_waterfalls(w), Path(args.out))
+        written.append(args.out)
+    if args.json:
+        print(json.dumps(w.to_dict()))
+        return 0
+    seal = w.params["seal"]
+    print(f"waterfall, HP = {w.params['speed_ratio']:.4f} x LP, "
+          + ("no seal" if seal is None else
+             f"seal k_s {seal['k_s']:.3g} N/m, mu {seal['mu']:g}, N0 {seal['N0']:g} N"))
+    orders = {c: (w.order_amplitude(c, "LP"), w.order_amplitude(c, "HP")) for c in w.channels}
+    print("  LP rpm   HP rpm  status    " + "  ".join(f"{c + ' 1xLP/1xHP (um)':>26}"
+                                                   for c in w.channels))
+    for i in range(w.lp_speeds.size):
+        cols = "  ".join(f"{1e6 * orders[c][0][i]:12.4g} {1e6 * orders[c][1][i]:12.4g} "
+                         for c in w.channels)
+        print(f"{w.lp_rpm[i]:8.0f} {w.hp_rpm[i]:8.0f}  {w.statuses[i]:8s}  {cols}")
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+def _grid(option: str, values: list[str], lower: float, open_lower: bool) -> np.ndarray:
+    """``LO HI N`` of a range option as ``linspace(LO, HI, N)``, checked."""
+    try:
+        lo, hi, n = float(values[0]), float(values[1]), int(values[2])
+    except ValueError:
+        raise ParameterError(f"{option} takes LO HI N (numbers, N an integer), "
+                             f"got {' '.join(values)}") from None
+    bound = f"> {lower:g}" if open_lower else f">= {lower:g}"
+    if not (np.isfinite(lo) and np.isfinite(hi)) or (lo <= lower if open_lower else lo < lower):
+        raise ParameterError(f"{option} LO must be finite and {bound}, got {values[0]}")
+    if hi < lo or n < 1 or (n == 1 and hi != lo):
+        raise ParameterError(f"{option} needs HI >= LO and N >= 1 (N = 1 only with HI = LO), "
+                             f"got {' '.join(values)}")
+    return np.linspace(lo, hi, n)
+
+
+def cmd_stability(args: argparse.Namespace) -> int:
+    from dualrotor_gym.model.seal import SealParams
+    from dualrotor_gym.model.stability import stability_boundary, stability_map
+
+    system = _system(args.spec)
+    spec = system.spec
+    if spec.seal is None:
+        raise SpecError("stability needs a [seal] node pair in the rotor file")
+    lp_rpm = spec.lp_rpm if args.lp_rpm is None else args.lp_rpm
+    hp_rpm = spec.hp_rpm if args.hp_rpm is None else args.hp_rpm
+    ks = _grid("--k-s-range", args.k_s_range, 0.0, open_lower=True)
+    mus = _grid("--mu-range", args.mu_range, 0.0, open_lower=False)
+    values = seal_values(args, spec)
+    base = SealParams(k_s=float(ks[0]), N0=values["N0"], mu=float(mus[0]), r_s=values["r_s"])
+    m = stability_map(system, rpm_to_rad_s(lp_rpm), rpm_to_rad_s(hp_rpm), base, "k_s", ks,
+                      "mu", mus, n_modes=args.n_modes)
+    boundary = stability_boundary(m)
+    if args.out:
+        from dualrotor_gym.plots_response import plot_stability_map
+
+        _save(plot_stability_map(m), Path(args.out))
+    if args.json:
+        print(json.dumps({"lp_rpm": lp_rpm, "hp_rpm": hp_rpm, "N0": base.N0, "r_s": base.r_s,
+                          "k_s": ks.tolist(), "mu": mus.tolist(),
+                          "growth_per_s": m.growth.tolist(),
+                          "frequency_hz": m.frequency_hz.tolist(), "boundary": boundary}))
+        return 0
+    print(f"largest growth rate Re(lambda) (1/s; > 0 unstable) at LP {lp_rpm:.0f} rpm, "
+          f"HP {hp_rpm:.0f} rpm, N0 {base.N0:g} N, r_s {base.r_s:g} m")
+    print("   mu \\ k_s " + "".join(f"{k:10.3g}" for k in ks))
+    for i, mu in enumerate(mus):
+        print(f"{mu:12.3g} " + "".join(f"{g:10.3g}" for g in m.growth[i]))
+    print("boundary (growth = 0):")
+    for row in boundary["along_x"]:
+        cross = ", ".join(f"{k:.4g}" for k in row["k_s"])
+        print(f"  mu = {row['mu']:.3g}: k_s = {cross or 'none in range'} N/m")
+    print(f"stable at {100 * boundary['stable_fraction']:.0f}% of the grid")
+    if args.out:
+        print(f"wrote {args.out}")
+    return 0
+
+
+def _add_seal_options(p: argparse.ArgumentParser, *, k_s: bool = True, mu: bool = True
+                      ) -> None:
+    src = "default: the rotor file's [seal] value, else"
+    if k_s:
+        p.add_argument("--k-s", type=_nonneg_float, default=None,
+                       help=f"seal axial stiffness, N/m, 0: no seal ({src} "
+                            f"{SEAL_DEFAULTS['k_s']:g})")
+    if mu:
+        p.add_argument("--mu", type=_nonneg_float, default=None,
+                       help=f"friction coefficient ({src} {SEAL_DEFAULTS['mu']:g})")
+    p.add_argument("--n0", type=_nonneg_float, default=None,
+                   help=f"seal preload, N ({src} {SEAL_DEFAULTS['N0']:g})")
+    p.add_argument("--r-s", type=_nonneg_float, default=None,
+                   help=f"seal contact radius, m ({src} {SEAL_DEFAULTS['r_s']:g})")
+
+
+def _add_unbalance_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--unbalance-lp", type=_nonneg_float, default=42.0 * G25 / 1128.9,
+                   help="LP unbalance, kg m (default: G2.5 on the 42 kg fan)")
+    p.add_argument("--unbalance-lp-node", type=int, default=1, help="LP unbalance node")
+    p.add_argument("--unbalance-hp", type=_nonneg_float, default=22.0 * G25 / 1466.1,
+                   help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
+    p.add_argument("--unbalance-hp-node", type=int, default=17, help="HP unbalance node")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -224,19 +384,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", nargs="?", help="rotor TOML file (default: shipped engine model)")
     s.add_argument("--lp-rpm", type=_nonneg_float, help="LP speed, rpm (default: file's)")
     s.add_argument("--hp-rpm", type=_nonneg_float, help="HP speed, rpm (default: file's)")
-    s.add_argument("--k-s", type=_nonneg_float, default=1e7,
-                   help="seal axial stiffness, N/m (0: no seal)")
-    s.add_argument("--mu", type=_nonneg_float, default=0.3, help="friction coefficient")
-    s.add_argument("--n0", type=_nonneg_float, default=50.0, help="seal preload, N")
-    s.add_argument("--r-s", type=_nonneg_float, default=0.04,
-                   help="seal contact radius, m (default: the LP shaft's outer radius at the "
-                        "default model's seal, provisional until calibrated)")
-    s.add_argument("--unbalance-lp", type=_nonneg_float, default=42.0 * G25 / 1128.9,
-                   help="LP unbalance, kg m (default: G2.5 on the 42 kg fan)")
-    s.add_argument("--unbalance-lp-node", type=int, default=1, help="LP unbalance node")
-    s.add_argument("--unbalance-hp", type=_nonneg_float, default=22.0 * G25 / 1466.1,
-                   help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
-    s.add_argument("--unbalance-hp-node", type=int, default=17, help="HP unbalance node")
+    _add_seal_options(s)
+    _add_unbalance_options(s)
     s.add_argument("--t-end", type=_nonneg_float, default=0.5, help="duration, s")
     s.add_argument("--dt", type=_nonneg_float, default=5e-5, help="time step, s")
     s.add_argument("--model", choices=("full", "reduced"), default="reduced")
@@ -247,6 +396,48 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="save the histories to this .npz file")
     s.add_argument("--json", action="store_true", help="machine-readable summary")
     s.set_defaults(func=cmd_simulate)
+
+    w = sub.add_parser("waterfall", help="steady-state spectra over a speed sweep")
+    w.add_argument("spec", nargs="?", help="rotor TOML file (default: shipped engine model)")
+    w.add_argument("--lp-rpm-min", type=_nonneg_float, help="lowest LP speed (default 0.5x op)")
+    w.add_argument("--lp-rpm-max", type=_nonneg_float, help="highest LP speed (default op)")
+    w.add_argument("--n-speeds", type=_positive_int, default=8)
+    w.add_argument("--speed-ratio", type=_nonneg_float,
+                   help="HP/LP speed ratio (default: the file's operating point)")
+    _add_seal_options(w)
+    _add_unbalance_options(w)
+    w.add_argument("--supports", nargs="+", default=["2#", "3#"],
+                   help="supports whose x response is analysed (default: 2# 3#)")
+    w.add_argument("--settle", type=_nonneg_float, default=0.2, help="settling time, s")
+    w.add_argument("--window", type=_nonneg_float, default=0.2, help="analysis window, s")
+    w.add_argument("--dt", type=_nonneg_float, default=1e-4, help="time step, s")
+    w.add_argument("--model", choices=("full", "reduced"), default="reduced")
+    w.add_argument("--modes", type=_positive_int, default=60, help="modes of the ROM")
+    w.add_argument("--f-max", type=_nonneg_float, help="highest frequency kept, Hz")
+    w.add_argument("--divergence-limit", type=_nonneg_float, default=5e-3,
+                   help="largest admissible displacement, m")
+    w.add_argument("--rub-clearance", type=_nonneg_float,
+                   help="radial clearance at the seal, m (default: no rub check)")
+    w.add_argument("--jobs", type=_positive_int, default=1, help="worker processes")
+    w.add_argument("--out", help="PNG file of the waterfall(s)")
+    w.add_argument("--save", help="save the spectra to this .npz file")
+    w.add_argument("--json", action="store_true", help="print the spectra as JSON")
+    w.set_defaults(func=cmd_waterfall)
+
+    b = sub.add_parser("stability", help="linear seal stability over a k_s x mu grid")
+    b.add_argument("spec", nargs="?", help="rotor TOML file (default: shipped engine model)")
+    b.add_argument("--lp-rpm", type=_nonneg_float, help="LP speed, rpm (default: file's)")
+    b.add_argument("--hp-rpm", type=_nonneg_float, help="HP speed, rpm (default: file's)")
+    b.add_argument("--k-s-range", nargs=3, metavar=("LO", "HI", "N"),
+                   default=["5e6", "5e7", "10"], help="seal stiffness grid, N/m")
+    b.add_argument("--mu-range", nargs=3, metavar=("LO", "HI", "N"),
+                   default=["0", "0.6", "7"], help="friction coefficient grid")
+    _add_seal_options(b, k_s=False, mu=False)
+    b.add_argument("--n-modes", type=_positive_int, default=40,
+                   help="lowest modes searched for the largest growth rate")
+    b.add_argument("--out", help="PNG file of the map")
+    b.add_argument("--json", action="store_true", help="print the grid and boundary as JSON")
+    b.set_defaults(func=cmd_stability)
     return p
 
 

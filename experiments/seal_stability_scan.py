@@ -17,9 +17,8 @@ import dataclasses
 
 import numpy as np
 
-from dualrotor_gym.cli import operating_labels
 from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.campbell import campbell
+from dualrotor_gym.model.campbell import campbell, mode_labels
 from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.model.seal import SealParams
 from dualrotor_gym.model.spec import load_spec
@@ -46,7 +45,7 @@ def main() -> None:
     wl, wh = rpm_to_rad_s(spec.lp_rpm), rpm_to_rad_s(spec.hp_rpm)
     free = modal_analysis(system, wl, wh, n_modes=16)
     sweep = campbell(system, np.linspace(0.0, wl, 10), n_modes=16, find_critical_speeds=False)
-    names = operating_labels(free, sweep)
+    names = mode_labels(free, sweep)
     print(f"r_s = {args.r_s} m, N0 = {args.n0} N, alpha = {spec.alpha}, beta = {spec.beta}")
     agree = 0
     for k_s, mu, unstable in CASES:

@@ -163,3 +163,67 @@ def test_simulate_reports_divergence(capsys: pytest.CaptureFixture[str]) -> None
     assert doc["status"] == "diverged" and "divergence_limit" in doc["message"]
     assert doc["t_stop"] < 0.8
     assert max(s["peak_m"] for s in doc["supports"].values()) <= 1e-4
+
+
+def test_waterfall_json_and_png(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """A two-speed waterfall with the seal (tiny window): the JSON carries the spectra of
+    both supports, the 1x lines, the statuses and the seal defaults of the rotor file."""
+    png, npz = tmp_path / "w.png", tmp_path / "w.npz"
+    assert main(["waterfall", "--lp-rpm-min", "8000", "--lp-rpm-max", "10780",
+                 "--n-speeds", "2", "--settle", "0", "--window", "0.02", "--dt", "1e-4",
+                 "--mu", "0.25", "--f-max", "600", "--json", "--out", str(png),
+                 "--save", str(npz)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["lp_rpm"] == pytest.approx([8000.0, 10780.0])
+    assert doc["hp_rpm"] == pytest.approx([8000.0 * 14000 / 10780, 14000.0])
+    assert doc["statuses"] == ["ok", "ok"] and doc["channels"] == ["2#.x", "3#.x"]
+    # options win, the rest comes from the shipped file's [seal] table
+    assert doc["params"]["seal"]["mu"] == 0.25 and doc["params"]["seal"]["k_s"] == 2e7
+    assert max(doc["frequency_hz"]) <= 600.0
+    for c in ("2#.x", "3#.x"):
+        spectra = doc["amplitudes_m"][c]
+        assert len(spectra) == 2 and len(spectra[0]) == len(doc["frequency_hz"])
+        assert all(a > 0 for a in doc["orders"][c]["1xLP_m"] + doc["orders"][c]["1xHP_m"])
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and npz.exists()
+
+
+def test_waterfall_without_seal_on_a_user_file(small_toml: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["waterfall", str(small_toml), "--k-s", "0", "--n-speeds", "1",
+                 "--lp-rpm-min", "3000", "--lp-rpm-max", "3000", "--window", "0.02",
+                 "--settle", "0", "--model", "full", "--unbalance-hp-node", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "no seal" in out and "3000" in out and " ok " in out
+
+
+def test_waterfall_bad_range_is_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["waterfall", "--lp-rpm-min", "9000", "--lp-rpm-max", "8000"]) == 2
+    assert "--lp-rpm-min <= --lp-rpm-max" in capsys.readouterr().err
+
+
+def test_stability_json_and_png(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """2 x 2 grid at the operating point: the low-friction soft seal is stable and the
+    stiff high-friction one unstable (tests/test_stability.py), so the boundary is in."""
+    png = tmp_path / "s.png"
+    assert main(["stability", "--k-s-range", "1e7", "5e7", "2", "--mu-range", "0.1", "0.5",
+                 "2", "--json", "--out", str(png)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["k_s"] == [1e7, 5e7] and doc["mu"] == [0.1, 0.5]
+    assert doc["N0"] == 50.0 and doc["r_s"] == 0.04  # the file's [seal] values
+    g = doc["growth_per_s"]
+    assert g[0][0] < 0 < g[1][1]
+    row = doc["boundary"]["along_x"][1]
+    assert row["mu"] == 0.5 and len(row["k_s"]) == 1 and 1e7 < row["k_s"][0] < 5e7
+    assert 0 < doc["boundary"]["stable_fraction"] < 1
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_stability_text_and_bad_range(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["stability", "--k-s-range", "2e7", "2e7", "1", "--mu-range", "0", "0.4",
+                 "2", "--n0", "40"]) == 0
+    out = capsys.readouterr().out
+    assert "N0 40 N" in out and "boundary (growth = 0):" in out
+    assert main(["stability", "--k-s-range", "0", "5e7", "3"]) == 2
+    assert "--k-s-range LO must be finite and > 0" in capsys.readouterr().err
+    assert main(["stability", "--mu-range", "0", "0.5", "x"]) == 2
+    assert "--mu-range takes LO HI N" in capsys.readouterr().err

@@ -22,7 +22,7 @@ def test_starting_on_the_harmonic_steady_state_removes_the_transient() -> None:
                    record_all=True)
     cold = simulate(sysm, ConstantSpeed(wl, wh), t_end, dt, unbalance=u, record_all=True)
     assert res.q_all is not None and cold.q_all is not None
-    exact = np.array([unbalance_steady_state(sysm, wl, wh, u, t)[0] for t in res.t])
+    exact = np.array([unbalance_steady_state(sysm, wl, wh, u, t=t)[0] for t in res.t])
     scale = np.max(np.abs(exact))
     err = np.max(np.abs(res.q_all - exact)) / scale
     # the discrete steady state sits at Wd = (2/dt) tan(W dt/2): a relative operator shift of

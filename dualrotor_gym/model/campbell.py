@@ -297,3 +297,19 @@ def _critical_speeds(system: RotorSystem, speeds: Array, ratio: float, freq: Arr
                     rotor=dominant_rotors(system, shape[:, None])[0]))
     out.sort(key=lambda c: (c.excitation, c.lp_rpm))
     return out
+
+
+def mode_labels(m: ModalResult, c: CampbellResult) -> list[str]:
+    """Branch labels ("L1+", "H2+", ...) of the modes in ``m``, from a sweep ``c`` whose grid
+    passes through ``m``'s speed (else empty labels); a mode gets the label of the tracked
+    branch with its frequency (to 1e-6 relative), "" if none matches."""
+    i = int(np.argmin(np.abs(c.lp_speeds - m.lp_speed)))
+    if abs(c.lp_speeds[i] - m.lp_speed) > 1e-9 * max(m.lp_speed, 1.0):
+        return [""] * m.n_modes
+    f_sweep = c.frequency_hz[i]
+    names = c.labels_at(i)
+    out = []
+    for f in m.frequency_hz:
+        k = int(np.argmin(np.abs(f_sweep - f)))
+        out.append(names[k] if abs(f_sweep[k] - f) <= 1e-6 * f else "")
+    return out

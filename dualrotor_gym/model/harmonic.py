@@ -20,37 +20,41 @@ from numpy.typing import NDArray
 
 from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.excitation import Unbalance
+from dualrotor_gym.model.reduction import ReducedModel
 
 Array = NDArray[np.float64]
 
 
-def unbalance_phasors(system: RotorSystem, lp_speed: float, hp_speed: float,
-                      unbalance: Sequence[Unbalance]) -> list[tuple[float, NDArray[np.complex128]]]:
-    """``(w_u, Q_u)`` for each unbalance: its frequency (rad/s) and complex response."""
-    out = []
-    D = system.damping(lp_speed, hp_speed)
+def unbalance_steady_state(model: RotorSystem | ReducedModel, lp_speed: float,
+                           hp_speed: float, unbalance: Sequence[Unbalance],
+                           dt: float | None = None, t: float = 0.0) -> tuple[Array, Array]:
+    """Physical displacements (m, rad) and velocities of the harmonic steady state at ``t``.
+
+    ``model`` is the full system (which may carry a linearised seal, see
+    :func:`dualrotor_gym.model.stability.with_seal`) or a reduced model (solved in its
+    coordinates). With ``dt`` the operator uses Newmark's discrete frequency
+    ``Wn = (2/dt) tan(W dt/2)`` (the force keeps ``W``), so a Newmark run started there has
+    no transient at all; without it, the continuous ``Wn = W``.
+    """
+    system = model.system if isinstance(model, ReducedModel) else model
+    T = model.T if isinstance(model, ReducedModel) else None
+    D = model.damping(lp_speed, hp_speed)
+    q = np.zeros(system.n_dof)
+    v = np.zeros(system.n_dof)
     for u in unbalance:
         w = lp_speed if u.rotor == "LP" else hp_speed
+        if w == 0.0 or u.magnitude == 0.0:
+            continue
+        wn = w if dt is None else 2.0 / dt * np.tan(0.5 * w * dt)
         f = np.zeros(system.n_dof, dtype=np.complex128)
         ix = system.dof(u.rotor, u.node, "x")
         f[ix] = u.magnitude * w * w * np.exp(1j * u.phase)
-        f[ix + 1] = -1j * u.magnitude * w * w * np.exp(1j * u.phase)
-        q = np.linalg.solve(system.K - w * w * system.M + 1j * w * D, f)
-        out.append((w, np.asarray(q, dtype=np.complex128)))
-    return out
-
-
-def unbalance_steady_state(system: RotorSystem, lp_speed: float, hp_speed: float,
-                           unbalance: Sequence[Unbalance], t: float = 0.0
-                           ) -> tuple[Array, Array]:
-    """Displacements (m, rad) and velocities of the harmonic steady state at time ``t`` (s).
-
-    ``system`` may carry a linearised seal (:func:`dualrotor_gym.model.stability.with_seal`).
-    """
-    q = np.zeros(system.n_dof)
-    v = np.zeros(system.n_dof)
-    for w, qu in unbalance_phasors(system, lp_speed, hp_speed, unbalance):
+        f[ix + 1] = -1j * f[ix]
+        rhs = f if T is None else T.T @ f
+        Q = np.linalg.solve(model.K - wn * wn * model.M + 1j * wn * D, rhs)
+        if T is not None:
+            Q = T @ Q
         e = np.exp(1j * w * t)
-        q += np.real(qu * e)
-        v += np.real(1j * w * qu * e)
+        q += np.real(Q * e)
+        v += np.real(1j * wn * Q * e)
     return q, v

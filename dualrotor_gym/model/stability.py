@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.model.assembly import RotorSystem
@@ -102,3 +102,32 @@ def stability_map(system: RotorSystem, lp_speed: float, hp_speed: float, base: S
             g[i, j], k = growth_rate(m)
             f[i, j] = m.frequency_hz[k]
     return StabilityMap(x_name, y_name, xs, ys, g, f)
+
+
+def zero_crossings(x: ArrayLike, g: ArrayLike) -> list[float]:
+    """Where ``g(x)`` changes sign (linear interpolation between samples; exact zeros
+    count once)."""
+    xs, gs = np.asarray(x, dtype=np.float64), np.asarray(g, dtype=np.float64)
+    out: list[float] = []
+    for i in range(xs.size):
+        if gs[i] == 0.0:
+            out.append(float(xs[i]))
+        elif i + 1 < xs.size and gs[i] * gs[i + 1] < 0.0:
+            out.append(float(xs[i] - gs[i] * (xs[i + 1] - xs[i]) / (gs[i + 1] - gs[i])))
+    return out
+
+
+def stability_boundary(m: StabilityMap) -> dict[str, Any]:
+    """The zero-growth boundary of a stability map, read along both grid directions.
+
+    Returns ``{"along_x": [{y_name: y, x_name: [crossings]}, ...] (per y value),
+    "along_y": [{x_name: x, y_name: [crossings]}, ...] (per x value), "stable_fraction":
+    share of grid points with growth < 0}``; crossings interpolated linearly (field units).
+    """
+    g = np.asarray(m.growth)
+    along_x = [{m.y_name: float(yv), m.x_name: zero_crossings(m.x, g[i])}
+               for i, yv in enumerate(m.y)]
+    along_y = [{m.x_name: float(xv), m.y_name: zero_crossings(m.y, g[:, j])}
+               for j, xv in enumerate(m.x)]
+    return {"along_x": along_x, "along_y": along_y,
+            "stable_fraction": float(np.mean(g < 0)) if g.size else 0.0}

@@ -15,8 +15,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import OUT, system
 
-from dualrotor_gym.cli import operating_labels
-from dualrotor_gym.model.campbell import campbell
+from dualrotor_gym.model.campbell import campbell, mode_labels
 from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.plots import plot_campbell, plot_mode_shapes
 
@@ -30,7 +29,7 @@ def main() -> None:
     fig = plot_campbell(c, operating_lp_rpm=spec.lp_rpm)
     fig.savefig(OUT / "fig06_campbell.png", dpi=130)
     m = modal_analysis(sysm, rpm_to_rad_s(spec.lp_rpm), rpm_to_rad_s(spec.hp_rpm), n_modes=16)
-    labels = operating_labels(m, c)
+    labels = mode_labels(m, c)
     picks = [labels.index(k) for k in ("L1+", "L2+", "L3+", "H1+", "H2+")]
     fig = plot_mode_shapes(m, picks, labels=[labels[j] for j in picks])
     fig.savefig(OUT / "fig07_mode_shapes.png", dpi=130)

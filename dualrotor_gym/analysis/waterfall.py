@@ -1,0 +1,466 @@
+"""Waterfalls: steady-state spectra over a sweep of speeds along the operating speed ratio.
+
+For each LP speed ``wL`` of a list the HP rotor turns at ``wH = ratio * wL`` (rad/s); a
+constant-speed simulation (:func:`dualrotor_gym.model.integrate.simulate`) runs for a
+settling time and then an analysis window (both in s), and the Hann amplitude spectrum
+(:func:`dualrotor_gym.analysis.spectra.amplitude_spectrum`) of each chosen channel over
+the window is kept: the data of the paper's waterfall figures (Figs. 8-10).
+
+Start of each run (``start``): ``"harmonic"`` (default), the seal-free linear steady state
+of the unbalance in the integrated model at Newmark's discrete frequency
+``(2/dt) tan(W dt/2)``, which average-acceleration Newmark keeps exactly: a linear run has
+no transient, and with the seal only the seal's own effect has to settle. ``"rest"``: zero
+state; the settling time must then outlast the slowest free decay (1/1.9 s for the default
+model's least damped mode), and the stiffest FE modes, which this Newmark scheme does not
+damp, stay in the response.
+
+Runs are independent, so the sweep runs in parallel over local processes (``n_jobs``):
+each worker assembles its model from the rotor-file spec (nothing compiled is pickled),
+and every run uses one BLAS thread, so the results equal the serial ones exactly and come
+back in the order of the speeds. A run that diverges or rubs is recorded with its status
+and message and a zero spectrum; the sweep goes on.
+
+The module also reads the stability boundary off a
+:class:`~dualrotor_gym.model.stability.StabilityMap` (:func:`stability_boundary`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import multiprocessing
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from tqdm.auto import tqdm
+
+from dualrotor_gym.analysis.spectra import amplitude_spectrum, find_peaks
+from dualrotor_gym.errors import ParameterError, SpecError, check_positive
+from dualrotor_gym.model.assembly import RotorSystem, assemble
+from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.model.harmonic import unbalance_steady_state
+from dualrotor_gym.model.integrate import NonlinearForce, simulate
+from dualrotor_gym.model.reduction import ReducedModel, reduce_model
+from dualrotor_gym.model.results import STATUSES
+from dualrotor_gym.model.seal import SealForce, SealParams
+from dualrotor_gym.model.spec import RotorSystemSpec, load_spec
+
+Array = NDArray[np.float64]
+MIN_WINDOW_SAMPLES = 16
+SEAL_CHANNELS = ("xL", "yL", "thxL", "thyL", "xH", "yH", "thxH", "thyH")
+_FORMAT = 1
+
+
+@dataclass(frozen=True, eq=False)
+class WaterfallResult:
+    """Amplitude spectra of a speed sweep.
+
+    Attributes
+    ----------
+    lp_speeds, hp_speeds : ndarray
+        Speeds of each run, rad/s (n_speeds).
+    frequency_hz : ndarray
+        Frequencies of the spectra, Hz (n_freq).
+    amplitudes : dict of str to ndarray
+        Per channel (``"2#.x"``, ...), the amplitude spectrum of each run over the
+        analysis window, (n_speeds, n_freq), in the channel's unit (m; rad for the seal
+        tilts); zero for a run that did not end "ok".
+    statuses : tuple of str
+        "ok", "diverged" or "rub" per run.
+    messages : tuple of str
+        Why a run stopped early ("" when ok).
+    params : dict
+        The sweep's parameters (JSON-serialisable; see :func:`waterfall`).
+    """
+
+    lp_speeds: Array
+    hp_speeds: Array
+    frequency_hz: Array
+    amplitudes: dict[str, Array]
+    statuses: tuple[str, ...]
+    messages: tuple[str, ...]
+    params: dict[str, Any]
+
+    def __post_init__(self) -> None:
+        lp, hp, f = _frozen(self.lp_speeds), _frozen(self.hp_speeds), _frozen(self.frequency_hz)
+        amps = {str(k): _frozen(v) for k, v in self.amplitudes.items()}
+        n = lp.size
+        if lp.ndim != 1 or hp.shape != lp.shape:
+            raise ParameterError("lp_speeds and hp_speeds must be 1-D of the same length")
+        if any(v.shape != (n, f.size) for v in amps.values()):
+            raise ParameterError(f"amplitudes must have shape ({n}, {f.size}) per channel")
+        if len(self.statuses) != n or len(self.messages) != n \
+                or any(st not in STATUSES for st in self.statuses):
+            raise ParameterError(f"statuses ({', '.join(STATUSES)}) and messages need {n} "
+                                 f"entries each")
+        for name, value in (("lp_speeds", lp), ("hp_speeds", hp), ("frequency_hz", f),
+                            ("amplitudes", amps), ("statuses", tuple(self.statuses)),
+                            ("messages", tuple(self.messages))):
+            object.__setattr__(self, name, value)
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        """Names of the channels with spectra."""
+        return tuple(self.amplitudes)
+
+    @property
+    def lp_rpm(self) -> Array:
+        """LP speeds, rev/min."""
+        return np.asarray(self.lp_speeds * 30.0 / np.pi)
+
+    @property
+    def hp_rpm(self) -> Array:
+        """HP speeds, rev/min."""
+        return np.asarray(self.hp_speeds * 30.0 / np.pi)
+
+    def amplitude(self, channel: str) -> Array:
+        """Spectra of one channel, (n_speeds, n_freq)."""
+        if channel not in self.amplitudes:
+            raise ParameterError(f"no channel {channel!r} (have: {', '.join(self.channels)})")
+        return self.amplitudes[channel]
+
+    def order_amplitude(self, channel: str, rotor: str = "LP", order: float = 1.0) -> Array:
+        """Amplitude of the ``order`` x ``rotor``-speed component at each speed.
+
+        The largest local maximum within 2 bins of the expected frequency, refined by the
+        Hann-window interpolation of :func:`~dualrotor_gym.analysis.spectra.find_peaks`
+        (exact for an isolated tone); 0 where there is none (or the run failed).
+        """
+        if rotor not in ("LP", "HP"):
+            raise ParameterError(f"rotor must be 'LP' or 'HP', got {rotor!r}")
+        check_positive("order", order)
+        a = self.amplitude(channel)
+        speeds = self.lp_speeds if rotor == "LP" else self.hp_speeds
+        f = self.frequency_hz
+        out = np.zeros(speeds.size)
+        if f.size < 3:
+            return out
+        df = f[1] - f[0]
+        for i, w in enumerate(speeds):
+            if w <= 0.0:
+                continue  # no rotor line at rest
+            k = round(float(order * w / (2 * np.pi) / df))
+            lo, hi = max(k - 3, 0), min(k + 4, f.size)
+            peaks = [p for p in find_peaks(f[lo:hi], a[i, lo:hi], n_max=4, rel_height=0.0)
+                     if abs(p.frequency_hz - order * w / (2 * np.pi)) <= 2 * df]
+            out[i] = peaks[0].amplitude if peaks else 0.0
+        return out
+
+    def to_dict(self, spectra: bool = True) -> dict[str, Any]:
+        """JSON-ready dict: speeds (rpm), statuses, 1x LP / 1x HP amplitudes per channel
+        (m), the parameters, and (``spectra=True``) the frequencies and full spectra."""
+        orders = {}
+        for c in self.channels:
+            orders[c] = {"1xLP_m": self.order_amplitude(c, "LP").tolist()}
+            if np.any(self.hp_speeds > 0):
+                orders[c]["1xHP_m"] = self.order_amplitude(c, "HP").tolist()
+        doc: dict[str, Any] = {
+            "lp_rpm": self.lp_rpm.tolist(), "hp_rpm": self.hp_rpm.tolist(),
+            "statuses": list(self.statuses), "messages": list(self.messages),
+            "channels": list(self.channels), "orders": orders, "params": self.params,
+        }
+        if spectra:
+            doc["frequency_hz"] = self.frequency_hz.tolist()
+            doc["amplitudes_m"] = {c: a.tolist() for c, a in self.amplitudes.items()}
+        return doc
+
+    def save(self, path: str | Path) -> Path:
+        """Write to a ``.npz`` file (arrays plus JSON metadata); returns the file's path."""
+        p = Path(path)
+        meta = {"format": _FORMAT, "channels": list(self.channels),
+                "statuses": list(self.statuses), "messages": list(self.messages),
+                "params": self.params}
+        arrays: dict[str, Any] = {"lp_speeds": self.lp_speeds, "hp_speeds": self.hp_speeds,
+                                  "frequency_hz": self.frequency_hz,
+                                  "meta": np.array(json.dumps(meta))}
+        for i, c in enumerate(self.channels):
+            arrays[f"amplitude_{i}"] = self.amplitudes[c]
+        np.savez_compressed(p, **arrays)
+        return p if p.suffix == ".npz" else p.with_suffix(p.suffix + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> WaterfallResult:
+        """Read a result written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            if meta.get("format") != _FORMAT:
+                raise ParameterError(f"{path}: not a waterfall file of format {_FORMAT}")
+            amps = {c: np.array(z[f"amplitude_{i}"]) for i, c in enumerate(meta["channels"])}
+            return cls(lp_speeds=np.array(z["lp_speeds"]), hp_speeds=np.array(z["hp_speeds"]),
+                       frequency_hz=np.array(z["frequency_hz"]), amplitudes=amps,
+                       statuses=tuple(meta["statuses"]), messages=tuple(meta["messages"]),
+                       params=meta["params"])
+
+
+def _frozen(a: ArrayLike) -> Array:
+    out = np.array(a, dtype=np.float64)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Everything one run needs; picklable (no compiled objects)."""
+
+    spec: RotorSystemSpec
+    model: str
+    n_modes: int
+    seal: SealParams | None
+    unbalance: tuple[Unbalance, ...]
+    channels: tuple[str, ...]
+    t_end: float
+    dt: float
+    n_window: int
+    n_keep: int
+    start: str
+    divergence_limit: float
+    rub_clearance: float | None
+
+
+def _one_blas_thread() -> contextlib.AbstractContextManager[Any]:
+    """One BLAS thread (threadpoolctl, when installed): the same arithmetic in every
+    process, and faster for these small matrices."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl comes with the dev extra
+        return contextlib.nullcontext()
+    return threadpool_limits(1)
+
+
+class _Runner:
+    """Builds the model once (per process) and runs one speed at a time."""
+
+    def __init__(self, plan: _Plan) -> None:
+        self.plan = plan
+        with _one_blas_thread():
+            system = assemble(plan.spec)
+            self.model: RotorSystem | ReducedModel = (
+                reduce_model(system, plan.n_modes) if plan.model == "reduced" else system)
+        self.forces: list[NonlinearForce] = (
+            [] if plan.seal is None else [SealForce(plan.seal, system.seal_dofs())])
+
+    def run(self, lp: float, hp: float) -> tuple[str, str, Array]:
+        p = self.plan
+        spectra = np.zeros((len(p.channels), p.n_keep))
+        with _one_blas_thread():
+            q0 = v0 = None
+            if p.start == "harmonic":
+                q0, v0 = unbalance_steady_state(self.model, lp, hp, p.unbalance, p.dt)
+            try:
+                res = simulate(self.model, ConstantSpeed(lp, hp), p.t_end, p.dt,
+                               unbalance=p.unbalance, forces=self.forces, q0=q0, v0=v0,
+                               divergence_limit=p.divergence_limit,
+                               rub_clearance=p.rub_clearance)
+            except np.linalg.LinAlgError as exc:
+                return "diverged", f"linear solve failed: {exc}", spectra
+            if res.status == "ok" and res.t.size >= p.n_window:
+                for j, c in enumerate(p.channels):
+                    _, a = amplitude_spectrum(res.channel(c)[-p.n_window:], res.dt)
+                    spectra[j] = a[:p.n_keep]
+        return res.status, res.message, spectra
+
+
+_WORKER: _Runner | None = None
+
+
+def _init_worker(plan: _Plan) -> None:
+    global _WORKER
+    _WORKER = _Runner(plan)
+
+
+def _work(i: int, lp: float, hp: float) -> tuple[int, tuple[str, str, Array]]:
+    assert _WORKER is not None, "worker not initialised"
+    return i, _WORKER.run(lp, hp)
+
+
+def recorded_channels(system: RotorSystem) -> list[str]:
+    """Channels a simulation records: ``"<support>.x"``, ``".y"``, then ``"seal.xL"``..."""
+    names = [f"{b.name}.{d}" for b in system.spec.bearings for d in ("x", "y")]
+    if system.spec.seal is not None:
+        names += [f"seal.{n}" for n in SEAL_CHANNELS]
+    return names
+
+
+def waterfall(
+    spec: RotorSystemSpec | str | Path | None,
+    lp_speeds: ArrayLike,
+    *,
+    speed_ratio: float | None = None,
+    seal: SealParams | None = None,
+    unbalance: Sequence[Unbalance] = (),
+    channels: Sequence[str] = ("2#.x", "3#.x"),
+    settle: float = 0.2,
+    window: float = 0.2,
+    dt: float = 1e-4,
+    model: str = "reduced",
+    n_modes: int = 60,
+    start: str = "harmonic",
+    f_max: float | None = None,
+    divergence_limit: float = 0.01,
+    rub_clearance: float | None = None,
+    n_jobs: int = 1,
+    progress: bool = False,
+) -> WaterfallResult:
+    """Steady-state spectra over a sweep of LP speeds along a speed ratio.
+
+    Parameters
+    ----------
+    spec : RotorSystemSpec, path or None
+        Rotor description (None: the shipped default engine model).
+    lp_speeds : array_like
+        LP speeds of the runs, rad/s (1-D, finite, >= 0).
+    speed_ratio : float, optional
+        ``wH / wL`` (>= 0); default the rotor file's operating ratio ``hp_rpm / lp_rpm``.
+    seal : SealParams, optional
+        The seal; None runs without it (a linear system).
+    unbalance : sequence of Unbalance
+    channels : sequence of str
+        Recorded channels to analyse (see :func:`recorded_channels`).
+    settle, window : float
+        Settling time (>= 0) and analysis window (> 0), s; each run lasts their sum.
+    dt : float
+        Time step and sample interval, s (> 0; >= 4 steps per revolution of the faster
+        rotor, >= 16 samples in the window).
+    model : {"reduced", "full"}
+        The reduced-order model (``n_modes`` normal modes, 60 is accurate for the default
+        model, plus static correction at the supports and the seal) or the full FE model.
+    n_modes : int
+    start : {"harmonic", "rest"}
+        Initial state (see the module docstring).
+    f_max : float, optional
+        Keep frequencies up to this, Hz (> 0; default: up to Nyquist ``1/(2 dt)``).
+    divergence_limit, rub_clearance : float
+        Largest admissible translation (> 0) and radial clearance at the seal (> 0 or
+        None: no rub check), m.
+    n_jobs : int
+        Worker processes (>= 1; 1 runs in this process). Results do not depend on it.
+        Workers are spawned: a calling script needs the ``if __name__ == "__main__":`` guard.
+    progress : bool
+        Progress bar over the speeds.
+
+    Returns
+    -------
+    WaterfallResult
+    """
+    s = spec if isinstance(spec, RotorSystemSpec) else load_spec(spec)
+    system = assemble(s)
+    speeds = np.asarray(lp_speeds, dtype=np.float64)
+    if speeds.ndim != 1 or speeds.size == 0 or not np.all(np.isfinite(speeds)) \
+            or np.any(speeds < 0):
+        raise ParameterError("lp_speeds must be a non-empty 1-D array of finite speeds "
+                             f">= 0 rad/s, got {lp_speeds!r}")
+    if speed_ratio is None:
+        speed_ratio = s.hp_rpm / s.lp_rpm if s.lp_rpm > 0 else 1.0
+    ratio = check_positive("speed_ratio", speed_ratio, allow_zero=True)
+    hp_speeds = ratio * speeds if "HP" in system.rotor_names else np.zeros_like(speeds)
+    settle = check_positive("settle (s)", settle, allow_zero=True)
+    window = check_positive("window (s)", window)
+    dt = check_positive("dt (s)", dt)
+    n_window = round(window / dt)
+    if n_window < MIN_WINDOW_SAMPLES:
+        raise ParameterError(f"window / dt must be >= {MIN_WINDOW_SAMPLES} samples, got "
+                             f"{window:g} s / {dt:g} s = {n_window}")
+    w_max = float(max(np.max(speeds), np.max(hp_speeds)))
+    if w_max * dt >= 0.5 * np.pi:
+        raise ParameterError(f"dt must be < pi / (2 * {w_max:.6g} rad/s) = "
+                             f"{0.5 * np.pi / w_max:.3g} s (4 steps per revolution)")
+    _choice("model", model, ("reduced", "full"))
+    if model == "reduced":
+        _integer("n_modes", n_modes, 1, system.n_dof - 1)
+    _choice("start", start, ("harmonic", "rest"))
+    _integer("n_jobs", n_jobs, 1)
+    divergence_limit = check_positive("divergence_limit (m)", divergence_limit)
+    if rub_clearance is not None:
+        rub_clearance = check_positive("rub_clearance (m)", rub_clearance)
+    if seal is not None and not isinstance(seal, SealParams):
+        raise ParameterError(f"seal must be a SealParams or None, got {type(seal).__name__}")
+    if (seal is not None or rub_clearance is not None) and s.seal is None:
+        raise ParameterError("seal and rub_clearance need a [seal] node pair in the rotor file")
+    chans = tuple(channels)
+    allowed = recorded_channels(system)
+    if not chans or any(c not in allowed for c in chans):
+        raise ParameterError(f"channels must be a non-empty selection of {', '.join(allowed)}; "
+                             f"got {list(chans)}")
+    unb = tuple(unbalance)
+    for i, u in enumerate(unb):
+        if not isinstance(u, Unbalance):
+            raise ParameterError(f"unbalance[{i}] must be an Unbalance, got {u!r}")
+        try:
+            system.dof(u.rotor, u.node, "x")
+        except SpecError as exc:
+            raise ParameterError(f"unbalance[{i}]: {exc}") from None
+    freqs = np.asarray(np.fft.rfftfreq(n_window, dt), dtype=np.float64)
+    n_keep = freqs.size
+    if f_max is not None:
+        n_keep = int(np.searchsorted(freqs, check_positive("f_max (Hz)", f_max), "right"))
+    plan = _Plan(spec=s, model=model, n_modes=int(n_modes), seal=seal, unbalance=unb,
+                 channels=chans, t_end=settle + window, dt=dt, n_window=n_window,
+                 n_keep=max(n_keep, 1), start=start, divergence_limit=divergence_limit,
+                 rub_clearance=rub_clearance)
+    rows = _sweep(plan, speeds, hp_speeds, int(n_jobs), progress)
+    params = {
+        "spec_name": s.name, "spec_path": None if spec is None or isinstance(
+            spec, RotorSystemSpec) else str(spec),
+        "speed_ratio": ratio, "channels": list(chans), "settle_s": settle, "window_s": window,
+        "dt_s": dt, "model": model, "n_modes": int(n_modes) if model == "reduced" else None,
+        "start": start,
+        "f_max_hz": None if f_max is None else float(f_max),
+        "divergence_limit_m": divergence_limit, "rub_clearance_m": rub_clearance,
+        "seal": None if seal is None else _seal_dict(seal),
+        "unbalance": [dataclasses.asdict(u) for u in unb],
+    }
+    return WaterfallResult(
+        lp_speeds=speeds, hp_speeds=hp_speeds, frequency_hz=freqs[:plan.n_keep],
+        amplitudes={c: np.array([r[2][j] for r in rows]) for j, c in enumerate(chans)},
+        statuses=tuple(r[0] for r in rows), messages=tuple(r[1] for r in rows),
+        params=params)
+
+
+def _choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ParameterError(f"{name} must be {' or '.join(map(repr, allowed))}, got {value!r}")
+
+
+def _integer(name: str, value: object, lo: int, hi: int | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
+            or value < lo or (hi is not None and value > hi):
+        allowed = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
+        raise ParameterError(f"{name} must be an integer {allowed}, got {value!r}")
+
+
+def _seal_dict(p: SealParams) -> dict[str, Any]:
+    return {"k_s": p.k_s, "N0": p.N0, "mu": p.mu, "r_s": p.r_s, "eps_v": p.eps_v,
+            "n_gauss": p.n_gauss, "n_uniform": p.n_uniform,
+            "faces": [[f.normal, f.offset] for f in p.faces],
+            "lateral_normal_load": p.lateral_normal_load}
+
+
+def _sweep(plan: _Plan, lp: Array, hp: Array, n_jobs: int, progress: bool
+           ) -> list[tuple[str, str, Array]]:
+    n = lp.size
+    bar = tqdm(total=n, disable=not progress, desc="waterfall", unit="speed", leave=False)
+    rows: list[tuple[str, str, Array] | None] = [None] * n
+    with bar:
+        if min(n_jobs, n) == 1:
+            runner = _Runner(plan)
+            for i in range(n):
+                rows[i] = runner.run(float(lp[i]), float(hp[i]))
+                bar.update()
+        else:
+            # spawn: fresh interpreters (no forked BLAS or tqdm threads), as on every OS
+            ctx = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=min(n_jobs, n), mp_context=ctx,
+                                     initializer=_init_worker, initargs=(plan,)) as ex:
+                futures = [ex.submit(_work, i, float(lp[i]), float(hp[i])) for i in range(n)]
+                for fut in as_completed(futures):
+                    i, row = fut.result()
+                    rows[i] = row
+                    bar.update()
+    assert all(r is not None for r in rows)
+    return [r for r in rows if r is not None]
