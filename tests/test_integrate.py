@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pytest
@@ -12,8 +13,11 @@ from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.excitation import ConstantSpeed, SpeedFunction, SpeedRamp, Unbalance
 from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.results import SimulationResult
+from dualrotor_gym.model.reduction import ReducedModel, reduce_model
+from dualrotor_gym.model.results import SEAL_LOAD_COLUMNS, SimulationResult
+from dualrotor_gym.model.seal import SealForce, SealParams, seal_load
 from dualrotor_gym.model.spec import spec_from_dict
+from dualrotor_gym.model.stability import growth_rate, seal_modes
 
 
 def rotor(damping: float = 0.0, cross: float = 0.0) -> RotorSystem:
@@ -247,3 +251,135 @@ def test_unbalance_validation() -> None:
         Unbalance("LP", 2, -1.0)
     with pytest.raises(ParameterError, match=r"Unbalance\.rotor"):
         Unbalance("IP", 2, 1.0)
+
+
+# ----------------------------------------------------------------- numba engine = Python loop
+# The numba kernel mirrors the Python loop operation by operation except for the Newton
+# solve (precomputed inverse of the linear effective matrix + rank-8 Woodbury for the seal,
+# against an LU solve, or a dense solve of the whole Newton matrix on a reduced model) and
+# libm's sin/cos against NumPy's: per step a relative difference of a few eps times the
+# effective matrix's condition number (dominated by 4 M / dt^2: small). It accumulates about
+# linearly over the steps, also on an unstable run (the difference grows at the same rate as
+# the solution). Observed <= 5e-12 of each history's peak over 200-2500 steps; 1e-9 leaves
+# room for other BLAS builds and stays far below any physical effect (Newton's own tolerance
+# is 1e-10 per step, the reduced model's error ~1e-3).
+ENGINE_RTOL = 1e-9
+SMALL_SEAL = SealParams(k_s=2e7, N0=50.0, mu=0.3, r_s=0.03)  # stable at (700, 900) rad/s
+STRONG_SEAL = SealParams(k_s=3e8, N0=500.0, mu=1.0, r_s=0.04)  # grows at 44 1/s, 1163 Hz
+
+
+def both_engines(model: RotorSystem | ReducedModel, speed: ConstantSpeed, t_end: float,
+                 dt: float, **kw: Any) -> tuple[SimulationResult, SimulationResult]:
+    """The same run through the Python loop and the numba kernel, checked to agree."""
+    py = simulate(model, speed, t_end, dt, engine="python", **kw)
+    nb = simulate(model, speed, t_end, dt, engine="numba", **kw)
+    assert (nb.status, nb.message) == (py.status, py.message)
+    assert nb.channels == py.channels
+    np.testing.assert_array_equal(nb.t, py.t)  # same kept steps, same stop step
+    np.testing.assert_array_equal(nb.speeds, py.speeds)
+    pairs = [(nb.q, py.q), (nb.v, py.v), (nb.q_all, py.q_all), (nb.v_all, py.v_all),
+             (nb.seal_load, py.seal_load)]
+    for b, a in pairs:
+        assert (a is None) == (b is None)
+        if a is not None and b is not None:
+            assert a.shape == b.shape
+            np.testing.assert_allclose(b, a, rtol=0, atol=ENGINE_RTOL * np.max(np.abs(a)))
+    return py, nb
+
+
+def small_rom(sysm: RotorSystem) -> ReducedModel:
+    return reduce_model(sysm, 8)
+
+
+@pytest.mark.parametrize("reduced", [False, True])
+def test_engines_agree_linear_unbalance(reduced: bool) -> None:
+    sysm = rotor(damping=300.0)
+    model = small_rom(sysm) if reduced else sysm
+    u = [Unbalance("LP", 2, 1e-4), Unbalance("HP", 1, 5e-5, phase=1.0)]
+    py, _ = both_engines(model, ConstantSpeed(600.0, 800.0), 0.02, 2e-5, unbalance=u,
+                         record_all=not reduced, record_every=1 if reduced else 3)
+    assert py.status == "ok" and py.seal_load is None and len(py.t) == (1001 if reduced else 334)
+
+
+@pytest.mark.parametrize("reduced", [False, True])
+def test_engines_agree_stable_seal(reduced: bool) -> None:
+    sysm = rotor(damping=300.0)
+    model = small_rom(sysm) if reduced else sysm
+    seal = SealForce(SMALL_SEAL, sysm.seal_dofs())
+    u = [Unbalance("LP", 3, 1e-4), Unbalance("HP", 1, 5e-5, phase=0.5)]
+    py, _ = both_engines(model, ConstantSpeed(700.0, 900.0), 0.02, 2e-5, unbalance=u,
+                         forces=[seal], record_all=reduced)
+    assert py.status == "ok" and py.seal_load is not None
+    assert np.max(np.abs(py.seal_load)) > 0.01  # the seal carries load (N, N m)
+
+
+def _unstable_start(sysm: RotorSystem) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The least stable linear mode with the strong seal, 0.1 um at its largest translation."""
+    m = seal_modes(sysm, 700.0, 900.0, STRONG_SEAL, n_modes=20)
+    sigma, i = growth_rate(m)
+    assert sigma > 10.0
+    shape = m.shapes[:, i]
+    amp = 1e-7 / np.max(np.abs(shape.real[np.r_[0:sysm.n_dof:4, 1:sysm.n_dof:4]]))
+    return amp * shape.real, amp * (m.eigenvalues[i] * shape).real
+
+
+def test_engines_agree_unstable_seal_until_divergence_and_rub() -> None:
+    sysm = rotor(damping=50.0)
+    q0, v0 = _unstable_start(sysm)
+    seal = SealForce(STRONG_SEAL, sysm.seal_dofs())
+    speed = ConstantSpeed(700.0, 900.0)
+    py, _ = both_engines(sysm, speed, 0.05, 2e-5, forces=[seal], q0=q0, v0=v0,
+                         divergence_limit=3e-7)
+    assert py.status == "diverged" and "divergence_limit" in py.message
+    assert 500 < len(py.t) < 2500  # stopped mid-run (at the same step in both)
+    qs = q0[sysm.seal_dofs()]
+    e0 = float(np.hypot(qs[0] - qs[4], qs[1] - qs[5]))
+    py, _ = both_engines(sysm, speed, 0.05, 2e-5, forces=[seal], q0=q0, v0=v0,
+                         rub_clearance=3.0 * e0)
+    assert py.status == "rub" and 500 < len(py.t) < 2500
+
+
+def test_engines_agree_on_newton_failure() -> None:
+    sysm = rotor(damping=300.0)
+    seal = SealForce(SMALL_SEAL, sysm.seal_dofs())
+    py, _ = both_engines(sysm, ConstantSpeed(700.0, 900.0), 0.01, 2e-5, forces=[seal],
+                         unbalance=[Unbalance("LP", 3, 1e-4)], max_newton=1)
+    assert py.status == "diverged" and "Newton did not converge in 1" in py.message
+
+
+def test_seal_load_is_the_load_at_the_recorded_state(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    sysm = rotor(damping=300.0)
+    seal = SealForce(SMALL_SEAL, sysm.seal_dofs())
+    res = simulate(sysm, ConstantSpeed(700.0, 900.0), 0.004, 2e-5, forces=[seal],
+                   unbalance=[Unbalance("LP", 3, 1e-4)], record_every=7)
+    assert res.seal_load is not None and res.seal_load.shape == (len(res.t), 8)
+    cols = [res.channels.index(f"seal.{n}") for n in
+            ("xL", "yL", "thxL", "thyL", "xH", "yH", "thxH", "thyH")]
+    for k in (0, len(res.t) // 2, len(res.t) - 1):
+        expect = seal_load(res.q[k, cols], res.v[k, cols], 700.0, 900.0, SMALL_SEAL)
+        np.testing.assert_allclose(res.seal_load[k], expect, rtol=1e-12, atol=0)
+    back = SimulationResult.load(res.save(tmp_path / "seal.npz"))
+    assert back.seal_load is not None
+    np.testing.assert_array_equal(back.seal_load, res.seal_load)
+    assert SEAL_LOAD_COLUMNS[0] == "FxL" and len(SEAL_LOAD_COLUMNS) == 8
+
+
+def test_engine_choice() -> None:
+    sysm = rotor(damping=300.0)
+    seal = SealForce(SMALL_SEAL, sysm.seal_dofs())
+    ramp = SpeedRamp(lp0=100.0, lp1=200.0, hp0=100.0, hp1=300.0, t0=0.0, t1=0.01)
+    args = {"t_end": 1e-3, "dt": 1e-4}
+    with pytest.raises(ParameterError, match="engine must be one of"):
+        simulate(sysm, ConstantSpeed(100.0, 100.0), engine="fortran", **args)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="engine='numba' needs a constant speed"):
+        simulate(sysm, ramp, engine="numba", **args)  # type: ignore[arg-type]
+    spring = LinearSpring(sysm.seal_dofs(), np.eye(8))
+    with pytest.raises(ParameterError, match="other than one SealForce"):
+        simulate(sysm, ConstantSpeed(100.0, 100.0), forces=[spring], engine="numba", **args)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="other than one SealForce"):
+        simulate(sysm, ConstantSpeed(100.0, 100.0), forces=[seal, seal], engine="numba",
+                 **args)  # type: ignore[arg-type]
+    # auto falls back to the Python loop (ramp; two forces) and still records the seal load
+    res = simulate(sysm, ramp, forces=[seal, spring], **args)  # type: ignore[arg-type]
+    assert res.status == "ok" and res.seal_load is not None
+

@@ -21,12 +21,19 @@ The run stops early, with ``status`` saying why, never with NaN output:
 - ``"diverged"``: a state is non-finite, a displacement exceeds ``divergence_limit``, or
   Newton failed;
 - ``"rub"``: the LP-HP relative radial displacement at the seal exceeds ``rub_clearance``.
+
+Engines: at constant speeds with no force other than a :class:`SealForce` (or none), the
+whole loop runs in a numba kernel (``_integrate_kernels``; the seal is evaluated inline by
+the seal kernels, and the Newton system is solved with the precomputed inverse of the
+linear effective matrix plus a rank-8 Woodbury correction); otherwise, and on request
+(``engine="python"``), in the readable Python loop below. The two agree to round-off
+(``tests/test_integrate.py``). Both record the seal load when a SealForce is present.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Protocol
+from collections.abc import Callable, Sequence
+from typing import Protocol, cast
 
 import numpy as np
 import scipy.linalg as sla
@@ -34,13 +41,18 @@ from numpy.typing import NDArray
 from tqdm.auto import tqdm
 
 from dualrotor_gym.errors import ParameterError, check_positive
+from dualrotor_gym.model import _integrate_kernels as _ik
 from dualrotor_gym.model.assembly import N_DOF_NODE, RotorSystem
 from dualrotor_gym.model.excitation import SpeedSchedule, Unbalance, unbalance_force
 from dualrotor_gym.model.reduction import ReducedModel
 from dualrotor_gym.model.results import SimulationResult
+from dualrotor_gym.model.seal import SealForce, _kernel_args, seal_load
 
 Array = NDArray[np.float64]
-GAMMA, BETA = 0.5, 0.25
+GAMMA, BETA = _ik.GAMMA, _ik.BETA
+ENGINES = ("auto", "python", "numba")
+# numba's Dispatcher stub does not describe the kernel's signature
+_newmark_kernel = cast(Callable[..., tuple[int, int, int]], _ik.newmark_constant_speed)
 
 
 class NonlinearForce(Protocol):
@@ -87,6 +99,7 @@ def simulate(
     newton_tol: float = 1e-10,
     max_newton: int = 30,
     progress: bool = False,
+    engine: str = "auto",
 ) -> SimulationResult:
     """Integrate the equation of motion from ``t = 0`` to ``t_end``.
 
@@ -119,10 +132,21 @@ def simulate(
         Newton iterations allowed per step.
     progress : bool
         Show a progress bar.
+    engine : {"auto", "python", "numba"}
+        ``"numba"``: the compiled loop, which needs a constant speed schedule
+        (``speed.constant``, zero accelerations) and no force other than one
+        :class:`SealForce`; ``"python"``: the readable loop (any schedule and force);
+        ``"auto"`` (default): numba where it applies, else Python. Same results to round-off.
 
     Returns
     -------
     SimulationResult
+        With the seal load history (``seal_load``) when ``forces`` holds a SealForce.
+
+    Raises
+    ------
+    ParameterError
+        On an invalid argument, or ``engine="numba"`` where the kernel does not apply.
     """
     reduced = isinstance(model, ReducedModel)
     system = model.system if isinstance(model, ReducedModel) else model
@@ -138,6 +162,13 @@ def simulate(
             raise ParameterError("rub_clearance needs a seal node pair in the rotor file")
     if record_every < 1:
         raise ParameterError(f"record_every must be >= 1, got {record_every}")
+    if engine not in ENGINES:
+        raise ParameterError(f"engine must be one of {', '.join(map(repr, ENGINES))}, "
+                             f"got {engine!r}")
+    why_not = _numba_unsupported(speed, forces)
+    if engine == "numba" and why_not is not None:
+        raise ParameterError(f"engine='numba' needs {why_not}")
+    use_numba = engine != "python" and why_not is None
     n_phys = system.n_dof
     q = _initial("q0", q0, n_phys)
     v = _initial("v0", v0, n_phys)
@@ -164,6 +195,7 @@ def simulate(
     unb = [(u, system.dof(u.rotor, u.node, "x"), 0 if u.rotor == "LP" else 1)
            for u in unbalance]
     unb_x = np.array([ix for _, ix, _ in unb], dtype=np.intp)
+    seal_forces = [fo for fo in forces if isinstance(fo, SealForce)]
 
     n_steps = round(t_end / dt)
     h = dt
@@ -214,14 +246,26 @@ def simulate(
     lu = None
     J_lin = np.zeros((n, n))
     Z = None
-    result = SimulationResult.start(rec_names, rec_dofs, record_all, dt * record_every)
+    result = SimulationResult.start(rec_names, rec_dofs, record_all, dt * record_every,
+                                    record_seal_load=bool(seal_forces))
 
     def record(t: float) -> None:
-        full = (q, v) if T is None else (T @ q, T @ v)
-        result.append(t, phys(q, rec_dofs), phys(v, rec_dofs), w,
-                      *(full if record_all else (None, None)))
+        q_all, v_all = ((q, v) if T is None else (T @ q, T @ v)) if record_all else (None, None)
+        load = None
+        if seal_forces:
+            load = np.zeros(8)
+            for fo in seal_forces:
+                load += seal_load(phys(q, fo.dofs), phys(v, fo.dofs), w[0], w[1], fo.params)
+        result.append(t, phys(q, rec_dofs), phys(v, rec_dofs), w, q_all, v_all, seal_load=load)
 
     record(0.0)
+    if use_numba:
+        J_lin = c0 * M + c1 * D + K_eff
+        return _run_kernel(
+            result, T, M, K, D, J_lin, q, v, a, h, n_steps, w, unb,
+            seal_forces[0] if seal_forces else None, seal, trans, rec_dofs,
+            record_every, record_all, divergence_limit, rub_clearance, newton_tol,
+            max_newton, progress, t_end)
     status, message = "ok", ""
     for step in tqdm(range(1, n_steps + 1), disable=not progress, desc="Newmark", unit="step",
                      mininterval=0.5, leave=False):
@@ -270,30 +314,146 @@ def simulate(
                 break
         a = c0 * (q - q_n - h * v_n) - (0.5 / BETA - 1.0) * a_n
         v = v_n + h * ((1.0 - GAMMA) * a_n + GAMMA * a)
+        code, value = _ik.OK, 0.0
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-            status, message = "diverged", f"non-finite state at t = {t:.6g} s"
+            code = _ik.NON_FINITE
+        elif not converged:
+            code = _ik.NO_CONVERGENCE
+        else:
+            value = float(np.max(np.abs(phys(q, trans))))
+            if value > divergence_limit:
+                code = _ik.DIVERGED
+            elif rub_clearance is not None and seal is not None:
+                qs = phys(q, seal)
+                value = float(np.hypot(qs[0] - qs[4], qs[1] - qs[5]))
+                if value > rub_clearance:
+                    code = _ik.RUB
+        if code != _ik.OK:
+            status, message = _stop(code, t, value, max_newton, divergence_limit, rub_clearance)
             break
-        if not converged:
-            status = "diverged"
-            message = f"Newton did not converge in {max_newton} iterations at t = {t:.6g} s"
-            break
-        peak = float(np.max(np.abs(phys(q, trans))))
-        if peak > divergence_limit:
-            status = "diverged"
-            message = (f"displacement {peak:.3g} m exceeds divergence_limit "
-                       f"{divergence_limit:.3g} m at t = {t:.6g} s")
-            break
-        if rub_clearance is not None and seal is not None:
-            qs = phys(q, seal)
-            e = float(np.hypot(qs[0] - qs[4], qs[1] - qs[5]))
-            if e > rub_clearance:
-                status = "rub"
-                message = (f"relative displacement {e:.3g} m at the seal exceeds the "
-                           f"clearance {rub_clearance:.3g} m at t = {t:.6g} s")
-                break
         if step % record_every == 0:
             record(t)
     return result.finish(status, message, t_end)
+
+
+def _numba_unsupported(speed: SpeedSchedule, forces: Sequence[NonlinearForce]) -> str | None:
+    """Why the numba kernel cannot run this case (None when it can)."""
+    if not speed.constant or tuple(speed.accelerations(0.0)) != (0.0, 0.0):
+        return f"a constant speed schedule, got {type(speed).__name__}"
+    if len(forces) > 1 or any(not isinstance(fo, SealForce) for fo in forces):
+        return ("no nonlinear force other than one SealForce, got "
+                f"[{', '.join(type(fo).__name__ for fo in forces)}]")
+    return None
+
+
+def _stop(code: int, t: float, value: float, max_newton: int, divergence_limit: float,
+          rub_clearance: float | None) -> tuple[str, str]:
+    """Status and message of a run stopped at time ``t`` (s) with stop code ``code``."""
+    if code == _ik.NON_FINITE:
+        return "diverged", f"non-finite state at t = {t:.6g} s"
+    if code == _ik.NO_CONVERGENCE:
+        return "diverged", f"Newton did not converge in {max_newton} iterations at t = {t:.6g} s"
+    if code == _ik.DIVERGED:
+        return "diverged", (f"displacement {value:.3g} m exceeds divergence_limit "
+                            f"{divergence_limit:.3g} m at t = {t:.6g} s")
+    assert code == _ik.RUB and rub_clearance is not None
+    return "rub", (f"relative displacement {value:.3g} m at the seal exceeds the "
+                   f"clearance {rub_clearance:.3g} m at t = {t:.6g} s")
+
+
+def _f64(x: NDArray[np.generic]) -> Array:
+    """A writeable float64 C-contiguous copy (one compiled kernel signature)."""
+    return np.array(x, dtype=np.float64, order="C")
+
+
+def _run_kernel(result: SimulationResult, T: Array | None, M: Array, K: Array, D: Array,
+                J_lin: Array, q: Array, v: Array, a: Array, h: float, n_steps: int,
+                w: tuple[float, float], unb: list[tuple[Unbalance, int, int]],
+                seal_force: SealForce | None, seal: NDArray[np.intp] | None,
+                trans: NDArray[np.intp], rec_dofs: NDArray[np.intp], record_every: int,
+                record_all: bool, divergence_limit: float, rub_clearance: float | None,
+                newton_tol: float, max_newton: int, progress: bool, t_end: float
+                ) -> SimulationResult:
+    """Steps 1..n_steps in the numba kernel; ``result`` holds the record of t = 0."""
+    n = q.size
+    use_rows = T is not None
+
+    def addr(dofs: NDArray[np.intp]) -> tuple[NDArray[np.int64], Array]:
+        """Index (full model) or basis rows (reduced) of physical DOFs."""
+        idx = np.array(dofs, dtype=np.int64)
+        return idx, (_f64(T[dofs]) if T is not None else np.zeros((0, n)))
+
+    J_inv = _f64(sla.lu_solve(sla.lu_factor(J_lin), np.eye(n)))
+    unb_idx, unb_rows_x = addr(np.array([ix for _, ix, _ in unb], dtype=np.intp))
+    _, unb_rows_y = addr(unb_idx + 1)
+    unb_mag = np.array([u.magnitude for u, _, _ in unb], dtype=np.float64)
+    unb_phase = np.array([u.phase for u, _, _ in unb], dtype=np.float64)
+    unb_rotor = np.array([k for _, _, k in unb], dtype=np.int64)
+    if seal_force is not None:
+        seal_idx, seal_rows = addr(seal_force.dofs)
+        ts = seal_rows if T is not None else np.eye(n)[seal_force.dofs]
+        Z = _f64(J_inv @ ts.T)
+        TsZ = _f64(ts @ Z)
+        # as seal.py passes them (read-only arrays): the seal kernels' compiled signature
+        seal_args = _kernel_args(w[0], w[1], seal_force.params)[2:]
+    else:
+        seal_idx, seal_rows = np.zeros(0, dtype=np.int64), np.zeros((0, n))
+        Z, TsZ = np.zeros((n, 8)), np.zeros((8, 8))
+        one = np.ones(1)
+        one.flags.writeable = False
+        seal_args = (1.0, 0.0, 0.0, 1.0, 1.0, one, one, False, one, one, 4)
+    tr_idx, tr_rows = addr(trans)
+    rub_on = rub_clearance is not None and seal is not None
+    rub_idx, rub_rows = addr(seal) if seal is not None else addr(np.zeros(0, dtype=np.intp))
+    rec_idx, rec_rows = addr(rec_dofs)
+    n_max = n_steps // record_every + 1
+    out_t = np.zeros(n_max)
+    out_q = np.zeros((n_max, rec_dofs.size))
+    out_v = np.zeros((n_max, rec_dofs.size))
+    out_load = np.zeros((n_max if seal_force is not None else 0, 8))
+    out_qa = np.zeros((n_max if record_all else 0, n))
+    out_va = np.zeros_like(out_qa)
+    first = result.finish("ok", "", t_end)  # the record of t = 0
+    out_q[0], out_v[0] = first.q[0], first.v[0]
+    if first.seal_load is not None and seal_force is not None:
+        out_load[0] = first.seal_load[0]
+    if record_all:
+        out_qa[0], out_va[0] = q, v
+    mats = (_f64(M), _f64(K), _f64(D), J_inv)
+    state = [_f64(q), _f64(v), _f64(a), np.zeros(2)]
+    info = np.zeros(1)
+    chunk = max(1, -(-n_steps // 200)) if progress else n_steps
+    code, stop, n_rec, done = _ik.OK, n_steps, 1, 0
+    with tqdm(total=n_steps, disable=not progress, desc="Newmark", unit="step",
+              mininterval=0.5, leave=False) as bar:
+        while done < n_steps and code == _ik.OK:
+            end = min(done + chunk, n_steps)
+            code, stop, n_rec = _newmark_kernel(
+                *mats, float(h), float(w[0]), float(w[1]),
+                *state, done, end, use_rows,
+                unb_mag, unb_phase, unb_rotor, unb_idx, unb_rows_x, unb_rows_y,
+                seal_force is not None, seal_idx, seal_rows, Z, TsZ, *seal_args,
+                tr_idx, tr_rows, float(divergence_limit),
+                rub_on, rub_idx, rub_rows, float(rub_clearance or 0.0),
+                float(newton_tol), int(max_newton), int(record_every), rec_idx, rec_rows,
+                bool(record_all), n_rec, out_t, out_q, out_v, out_load, out_qa, out_va, info)
+            bar.update(stop - done)
+            done = end
+    status, message = "ok", ""
+    if code != _ik.OK:
+        status, message = _stop(code, stop * h, float(info[0]), max_newton, divergence_limit,
+                                rub_clearance)
+    q_all = v_all = None
+    if record_all:
+        q_all, v_all = out_qa[:n_rec], out_va[:n_rec]
+        if T is not None:
+            q_all, v_all = q_all @ T.T, v_all @ T.T
+    return SimulationResult.from_arrays(
+        list(first.channels), first.dofs, first.dt, t=out_t[:n_rec], q=out_q[:n_rec],
+        v=out_v[:n_rec], speeds=np.tile(np.array(w, dtype=np.float64), (n_rec, 1)),
+        q_all=q_all, v_all=v_all,
+        seal_load=out_load[:n_rec] if seal_force is not None else None,
+        status=status, message=message, t_end=t_end)
 
 
 def _initial(name: str, x: Array | None, n: int) -> Array:
