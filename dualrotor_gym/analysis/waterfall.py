@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from dualrotor_gym.analysis.spectra import amplitude_spectrum, find_peaks
@@ -224,12 +225,8 @@ class _Plan:
 
 
 def _one_blas_thread() -> contextlib.AbstractContextManager[Any]:
-    """One BLAS thread (threadpoolctl, when installed): the same arithmetic in every
-    process, and faster for these small matrices."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - threadpoolctl comes with the dev extra
-        return contextlib.nullcontext()
+    """One BLAS thread: the same arithmetic in every process, and faster for these small
+    matrices."""
     return threadpool_limits(1)
 
 

@@ -38,6 +38,7 @@ from typing import Protocol, cast
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from dualrotor_gym.errors import ParameterError, check_positive
@@ -424,8 +425,10 @@ def _run_kernel(result: SimulationResult, T: Array | None, M: Array, K: Array, D
     info = np.zeros(1)
     chunk = max(1, -(-n_steps // 200)) if progress else n_steps
     code, stop, n_rec, done = _ik.OK, n_steps, 1, 0
-    with tqdm(total=n_steps, disable=not progress, desc="Newmark", unit="step",
-              mininterval=0.5, leave=False) as bar:
+    # one BLAS thread: the kernel's many small products run 2-8x slower with threads on a
+    # 2-core machine (and other work keeps its own setting after the run)
+    with threadpool_limits(1), tqdm(total=n_steps, disable=not progress, desc="Newmark",
+                                    unit="step", mininterval=0.5, leave=False) as bar:
         while done < n_steps and code == _ik.OK:
             end = min(done + chunk, n_steps)
             code, stop, n_rec = _newmark_kernel(
