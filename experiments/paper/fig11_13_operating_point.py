@@ -1,6 +1,7 @@
 """Figs. 11-13 of the paper: responses at supports 2# and 3# at the operating point.
 
-Run: ``python experiments/paper/fig11_13_operating_point.py [--t-end 2.0] [--dt 5e-5]``.
+Run: ``python experiments/paper/fig11_13_operating_point.py [--t-end 12] [--dt 1e-4]``
+(12 s: the self-excited cases need ~10 s to settle on their limit cycle).
 For k_s = 1e7, 2e7, 5e7 N/m (mu 0.3, N0 50 N) it simulates the reduced model with the
 nonlinear seal and G2.5 unbalance from rest, prints per support the status, peak and RMS
 radial amplitude and whirl over the last quarter, the labelled spectral peaks, and the
@@ -30,8 +31,8 @@ from dualrotor_gym.model.reduction import reduce_model
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--t-end", type=float, default=2.0, help="simulated time, s")
-    ap.add_argument("--dt", type=float, default=5e-5, help="time step, s")
+    ap.add_argument("--t-end", type=float, default=12.0, help="simulated time, s")
+    ap.add_argument("--dt", type=float, default=1e-4, help="time step, s")
     ap.add_argument("--modes", type=int, default=60, help="retained modes of the ROM")
     ap.add_argument("--no-figures", action="store_true")
     args = ap.parse_args()
