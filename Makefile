@@ -4,7 +4,7 @@ PY ?= python3
 VENV ?= .venv
 PIP := $(VENV)/bin/pip install --progress-bar off -c constraints.txt
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench paper clean
 
 $(VENV)/bin/python:
 	$(PY) -m venv $(VENV)
@@ -20,8 +20,13 @@ test: $(VENV)/bin/python
 	$(VENV)/bin/python -m pytest
 
 bench: $(VENV)/bin/python
-	$(PIP) -q -e '.[plot]'
+	$(PIP) -q -e '.[dev,plot]'
 	$(VENV)/bin/python experiments/bench_modal.py
+	$(VENV)/bin/python experiments/bench_integrator.py
+
+paper: $(VENV)/bin/python
+	$(PIP) -q -e '.[plot]'
+	$(VENV)/bin/python experiments/paper/run_all.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -225,7 +225,10 @@ def main() -> None:
     ap.add_argument("--no-ross", action="store_true", help="skip the ROSS comparison")
     ap.add_argument("--no-python", action="store_true", help="skip the Python engine")
     ap.add_argument("--repeat", type=int, default=3, help="runs per timing (best kept)")
+    ap.add_argument("--no-waterfall", action="store_true", help="skip the waterfall timing")
     args = ap.parse_args()
+    if not args.no_waterfall:
+        time_waterfall(args.k_s)
     system = assemble()
     w = (rpm_to_rad_s(system.spec.lp_rpm), rpm_to_rad_s(system.spec.hp_rpm))
     speed = ConstantSpeed(*w)
@@ -288,6 +291,21 @@ def main() -> None:
               "size)",
               "ROSS's first call compiles its numba Newton step (excluded: warm-up run)"]:
         print(f"  - {n}")
+
+
+def time_waterfall(k_s: float) -> None:
+    """The issue's target: a 40-speed waterfall (defaults of ``waterfall``: reduced model,
+    0.2 s settling + 0.2 s window at dt = 1e-4 s) in under 60 s on 2 cores."""
+    from dualrotor_gym.analysis.waterfall import waterfall
+
+    speeds = np.linspace(rpm_to_rad_s(1000.0), rpm_to_rad_s(11000.0), 40)
+    seal = SealParams(k_s=k_s, N0=50.0, mu=0.3, r_s=0.04)
+    t0 = time.perf_counter()
+    w = waterfall(None, speeds, seal=seal, unbalance=[Unbalance("LP", 1, 1e-4)], n_jobs=2)
+    wall = time.perf_counter() - t0
+    print(f"40-speed waterfall (reduced model, seal k_s = {k_s:.3g} N/m, 2 processes, "
+          f"0.4 s per speed at dt 1e-4 s): {wall:.1f} s wall (target < 60 s); "
+          f"statuses {sorted(set(w.statuses))}")
 
 
 if __name__ == "__main__":

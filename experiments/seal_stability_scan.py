@@ -22,7 +22,7 @@ from dualrotor_gym.model.campbell import campbell, mode_labels
 from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.model.seal import SealParams
 from dualrotor_gym.model.spec import load_spec
-from dualrotor_gym.model.stability import seal_modes
+from dualrotor_gym.model.stability import seal_modes, stability_vs_speed
 
 CASES = [  # (k_s N/m, mu, paper says unstable?)
     (1e7, 0.3, False), (2e7, 0.3, False), (5e7, 0.3, True), (2e7, 0.05, False),
@@ -65,6 +65,16 @@ def main() -> None:
             print(f"    Re {m.eigenvalues.real[j]:+8.3f} 1/s  {m.frequency_hz[j]:8.2f} Hz  "
                   f"{m.whirl[j]:>5} {m.rotor[j]:>7}  {near}")
     print(f"agreement with the paper: {agree}/{len(CASES)}")
+    print("least stable mode along the operating speed ratio (HP = ratio x LP):")
+    rpms = np.array([2000.0, 4000.0, 6000.0, 8000.0, 10780.0])
+    for k_s, mu, _ in CASES:
+        sv = stability_vs_speed(system, rpms * np.pi / 30.0,
+                                SealParams(k_s=k_s, N0=args.n0, mu=mu, r_s=args.r_s),
+                                n_modes=args.n_modes)
+        row = "  ".join(f"{r:5.0f} rpm {g:+6.2f}/s {f:5.1f} Hz {wh}"
+                        for r, g, f, wh in zip(rpms, sv.growth, sv.frequency_hz, sv.whirl,
+                                               strict=True))
+        print(f"  k_s {k_s:.0e} mu {mu:<4}: {row}")
 
 
 if __name__ == "__main__":

@@ -91,3 +91,18 @@ def test_without_seal_the_model_is_stable(system: RotorSystem) -> None:
     # and the seal-free modes up to 500 Hz are all damped
     low = m.frequency_hz < 500.0
     assert np.all(m.eigenvalues.real[low] < 0)
+
+
+def test_stability_vs_speed_matches_pointwise(system: RotorSystem) -> None:
+    from dualrotor_gym.model.stability import stability_vs_speed
+
+    p = SealParams(k_s=5e7, N0=50.0, mu=0.3, r_s=0.04)
+    speeds = np.array([0.5 * WL, WL])
+    sv = stability_vs_speed(system, speeds, p, n_modes=30)
+    g_op, _ = growth_rate(seal_modes(system, WL, WH, p, n_modes=30))
+    # the same eigen-solve at the operating point: identical to round-off
+    assert sv.growth[1] == pytest.approx(g_op, rel=1e-12)
+    assert sv.hp_speeds[1] == pytest.approx(WH, rel=1e-12)
+    assert sv.growth[1] > 0 and sv.whirl[1] in ("FW", "BW", "mixed")
+    with pytest.raises(ParameterError, match="lp_speeds must be"):
+        stability_vs_speed(system, np.array([-1.0]), p)

@@ -104,6 +104,53 @@ def stability_map(system: RotorSystem, lp_speed: float, hp_speed: float, base: S
     return StabilityMap(x_name, y_name, xs, ys, g, f)
 
 
+@dataclass(frozen=True)
+class SpeedStability:
+    """Least stable mode of the seal-coupled system along a speed line.
+
+    Attributes
+    ----------
+    lp_speeds, hp_speeds : ndarray
+        Speeds, rad/s.
+    growth : ndarray
+        Largest Re(lambda) at each speed, 1/s (> 0 unstable).
+    frequency_hz : ndarray
+        Its damped frequency, Hz.
+    whirl, rotor : tuple of str
+        Its whirl direction and dominant rotor at each speed.
+    """
+
+    lp_speeds: Array
+    hp_speeds: Array
+    growth: Array
+    frequency_hz: Array
+    whirl: tuple[str, ...]
+    rotor: tuple[str, ...]
+
+
+def stability_vs_speed(system: RotorSystem, lp_speeds: ArrayLike, params: SealParams,
+                       speed_ratio: float | None = None, n_modes: int | None = 40
+                       ) -> SpeedStability:
+    """Growth rate of the least stable mode at each LP speed (rad/s) along the ratio.
+
+    The linearisation needs ``wL != wH`` at every speed (the friction direction is
+    undefined at equal speeds); a ratio of 1 raises ParameterError.
+    """
+    ratio = system.spec.speed_ratio if speed_ratio is None else float(speed_ratio)
+    lps = np.asarray(lp_speeds, dtype=np.float64)
+    if lps.ndim != 1 or lps.size == 0 or not np.all(np.isfinite(lps)) or np.any(lps <= 0):
+        raise ParameterError("lp_speeds must be a 1-D array of finite speeds > 0 (rad/s)")
+    g, f, wh, ro = [], [], [], []
+    for w in lps:
+        m = seal_modes(system, float(w), ratio * float(w), params, n_modes=n_modes)
+        gi, i = growth_rate(m)
+        g.append(gi)
+        f.append(float(m.frequency_hz[i]))
+        wh.append(m.whirl[i])
+        ro.append(m.rotor[i])
+    return SpeedStability(lps, ratio * lps, np.array(g), np.array(f), tuple(wh), tuple(ro))
+
+
 def zero_crossings(x: ArrayLike, g: ArrayLike) -> list[float]:
     """Where ``g(x)`` changes sign (linear interpolation between samples; exact zeros
     count once)."""

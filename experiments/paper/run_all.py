@@ -1,0 +1,31 @@
+"""Regenerate every paper-reproduction figure and table in one command.
+
+Run: ``python experiments/paper/run_all.py`` (about 3 minutes on 2 cores). It runs, in
+order, the stability scan of the paper's five observations and the scripts for Figs. 6-7,
+8-10 and 11-13; figures and JSON summaries land in ``experiments/paper/figures/``, and
+``experiments/paper/REPRODUCTION.md`` discusses them.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+STEPS = [
+    HERE.parent / "seal_stability_scan.py",
+    HERE / "fig06_07_campbell_modes.py",
+    HERE / "fig08_10_waterfalls.py",
+    HERE / "fig11_13_operating_point.py",
+]
+
+
+def main() -> None:
+    for script in STEPS:
+        print(f"\n===== {script.relative_to(HERE.parents[1])}", flush=True)
+        subprocess.run([sys.executable, str(script)], check=True)
+
+
+if __name__ == "__main__":
+    main()
