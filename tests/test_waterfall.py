@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rotor_files import DAMPED_TOML
 
 from dualrotor_gym.analysis.spectra import amplitude_spectrum, find_peaks
 from dualrotor_gym.analysis.waterfall import WaterfallResult, waterfall
@@ -29,59 +30,6 @@ UNBALANCE = (Unbalance("LP", 1, 42.0 * 2.5e-3 / 1128.9),
 DT = 1e-4
 SEAL = SealParams(k_s=2e7, N0=50.0, mu=0.3, r_s=0.04)
 
-DAMPED_TOML = """
-name = "heavily damped two-rotor test model"
-[operating]
-lp_rpm = 3000.0
-hp_rpm = 4000.0
-[damping]
-alpha = 60.0
-[materials.steel]
-E = 2.11e11
-poisson = 0.3
-rho = 7810.0
-[[rotors]]
-name = "LP"
-elements = [
-  { L = 0.2, od = 0.05, material = "steel" },
-  { L = 0.2, od = 0.05, material = "steel" },
-  { L = 0.2, od = 0.05, material = "steel" },
-  { L = 0.2, od = 0.05, material = "steel" },
-]
-disks = [ { node = 2, m = 10.0, Id = 0.05, Ip = 0.1 } ]
-[[rotors]]
-name = "HP"
-z0 = 0.2
-elements = [
-  { L = 0.2, od = 0.09, id = 0.07, material = "steel" },
-  { L = 0.2, od = 0.09, id = 0.07, material = "steel" },
-]
-disks = [ { node = 1, m = 5.0, Id = 0.02, Ip = 0.04 } ]
-[[bearings]]
-name = "1#"
-rotor = "LP"
-node = 0
-kxx = 1e7
-kyy = 1e7
-[[bearings]]
-name = "2#"
-rotor = "LP"
-node = 4
-kxx = 1e7
-kyy = 1e7
-[[bearings]]
-name = "3#"
-rotor = "HP"
-node = 0
-kxx = 2e7
-kyy = 2e7
-[[bearings]]
-name = "4#"
-rotor = "HP"
-node = 2
-kxx = 2e7
-kyy = 2e7
-"""
 
 
 @pytest.fixture(scope="module")
