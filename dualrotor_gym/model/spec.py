@@ -312,16 +312,16 @@ class RotorSystemSpec:
 def _parse_material(name: str, raw: Any) -> Material:
     w = f"materials.{name}"
     t = _table(w, raw, {"E", "G", "poisson", "rho"}, {"E", "rho"})
-    E = _number(f"{w}.E", t["E"], lo=0.0, lo_open=True)
     if ("G" in t) == ("poisson" in t):
         raise SpecError(f"{w}: give exactly one of 'G' (Pa) or 'poisson'")
+    # ranges are checked once, by Material itself; here only what the conversion needs
+    E = _number(f"{w}.E", t["E"], lo=0.0, lo_open=True)
     if "G" in t:
-        G = _number(f"{w}.G", t["G"], lo=0.0, lo_open=True)
+        G = _number(f"{w}.G", t["G"])
     else:
         nu = _number(f"{w}.poisson", t["poisson"], lo=-1.0, lo_open=True, hi=0.5)
         G = E / (2.0 * (1.0 + nu))
-    rho = _number(f"{w}.rho", t["rho"], lo=0.0, lo_open=True)
-    return Material(name=name, E=E, G=G, rho=rho)
+    return Material(name=name, E=E, G=G, rho=_number(f"{w}.rho", t["rho"]))
 
 
 def _parse_element(w: str, raw: Any, materials: Mapping[str, Material]) -> BeamSpec:
