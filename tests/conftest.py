@@ -9,16 +9,25 @@ inside hypothesis tests).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import pytest
+from hypothesis import settings
 from threadpoolctl import threadpool_limits
 
 from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.spec import spec_from_dict
 
 STEEL = {"E": 2.1e11, "poisson": 0.3, "rho": 7800.0}
+
+# CI (CI=true) runs the same examples every time, so a red build is reproducible and never a
+# lucky draw; locally hypothesis explores new ones. No deadline: the first example of a
+# numba kernel includes its compilation.
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("dev", deadline=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
 
 @pytest.fixture(autouse=True, scope="session")
