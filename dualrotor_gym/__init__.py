@@ -1,6 +1,9 @@
 """dualrotor-gym: an aero-engine dual rotor with an inter-shaft graphite seal.
 
-Physics lives in :mod:`dualrotor_gym.model` (numpy, scipy, numba only).
+Physics lives in :mod:`dualrotor_gym.model` (numpy, scipy, numba only); the Gymnasium
+environments in :mod:`dualrotor_gym.envs`. Importing the package registers
+``DualRotorSeal-v0`` (the registration imports nothing heavy: Gymnasium loads the
+environment module on ``gymnasium.make``).
 """
 
 from __future__ import annotations
@@ -8,3 +11,17 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 __all__ = ["__version__"]
+
+
+def _register() -> None:
+    try:
+        import gymnasium as gym
+    except ImportError:  # the physics is usable without Gymnasium
+        return
+    if "DualRotorSeal-v0" not in gym.registry:
+        gym.register(id="DualRotorSeal-v0",
+                     entry_point="dualrotor_gym.envs.seal_env:DualRotorSealEnv",
+                     max_episode_steps=2000)
+
+
+_register()

@@ -1,0 +1,75 @@
+"""Episode parameters of the seal environments: fixed values or per-episode ranges, splits.
+
+A parameter is a fixed float or a ``(low, high)`` range sampled uniformly per episode (the
+stiffness ``k_s`` log-uniformly: it spans a factor of several). Named splits give disjoint
+ranges for training and for testing generalisation (at the default operating point and
+``N0 = 50 N`` the seal-linearised model loses stability near ``mu * k_s = 8e6 N/m``):
+
+=======  ==============  ============  ===============================================
+split    k_s (N/m)       mu (-)        linear growth rate of the least stable mode
+=======  ==============  ============  ===============================================
+train    [2e7, 4e7]      [0.2, 0.35]   -2.6 .. +3.5 1/s (stable to moderately unstable)
+test     [4.5e7, 7e7]    [0.38, 0.5]   +5.3 .. +15.9 1/s (more unstable: extrapolation)
+=======  ==============  ============  ===============================================
+
+(growth rates at the corners of each range, 60-mode reduced model, N0 = 50 N; the mode is
+the fan's forward mode near 59 Hz throughout.)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dualrotor_gym.errors import ParameterError
+
+Value = float | tuple[float, float]
+
+
+@dataclass(frozen=True)
+class SplitRanges:
+    """Parameter ranges of a named split (SI units)."""
+
+    k_s: tuple[float, float]
+    mu: tuple[float, float]
+
+
+SPLITS = {
+    "train": SplitRanges(k_s=(2e7, 4e7), mu=(0.2, 0.35)),
+    "test": SplitRanges(k_s=(4.5e7, 7e7), mu=(0.38, 0.5)),
+}
+
+
+def check_value(name: str, value: object, *, positive: bool = True) -> Value:
+    """A finite float (> 0, or >= 0 with ``positive=False``) or an ordered pair of them."""
+    def one(x: object) -> float:
+        if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"{name} must be a number or a (low, high) pair, got {x!r}")
+        f = float(x)
+        if not math.isfinite(f) or (f <= 0.0 if positive else f < 0.0):
+            raise ParameterError(f"{name} must be finite and {'>' if positive else '>='} 0, "
+                                 f"got {f!r}")
+        return f
+
+    if isinstance(value, (tuple, list)):
+        if len(value) != 2:
+            raise ParameterError(f"{name} range must be (low, high), got {value!r}")
+        lo, hi = one(value[0]), one(value[1])
+        if hi < lo:
+            raise ParameterError(f"{name} range must have low <= high, got {value!r}")
+        return (lo, hi)
+    return one(value)
+
+
+def sample(value: Value, rng: np.random.Generator, *, log: bool = False) -> float:
+    """The value itself, or a uniform (log-uniform with ``log``) draw from its range."""
+    if isinstance(value, tuple):
+        lo, hi = value
+        if lo == hi:
+            return lo
+        if log:
+            return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+        return float(rng.uniform(lo, hi))
+    return float(value)

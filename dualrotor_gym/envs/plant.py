@@ -1,0 +1,229 @@
+"""The plant of the seal environments: rotor + seal + unbalance + actuators at constant speed.
+
+:class:`SealPlant` precomputes, once per speed pair and substep, every matrix the numba
+kernel :func:`dualrotor_gym.model._env_kernels.env_step` needs, and keeps the Newmark state
+``(q, v, a)`` (state coordinates: physical for the full model, modal ``eta`` for a reduced
+one), the spin angles, the actuator forces and the order tracker between control steps.
+Each :meth:`SealPlant.advance` is one kernel call. No Gymnasium here: the plant is plain
+physics and can be driven on its own.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any, cast
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+
+from dualrotor_gym.model import _env_kernels as _ek
+from dualrotor_gym.model.assembly import RotorSystem
+from dualrotor_gym.model.excitation import Unbalance, unbalance_force
+from dualrotor_gym.model.harmonic import unbalance_steady_state
+from dualrotor_gym.model.reduction import ReducedModel
+from dualrotor_gym.model.seal import SealParams, _kernel_args, seal_linearisation, seal_load
+from dualrotor_gym.model.stability import growth_rate, seal_modes
+
+Array = NDArray[np.float64]
+_step_kernel = cast(Callable[..., int], _ek.env_step)
+STATUS = {_ek.OK: "ok", _ek.NON_FINITE: "non-finite state",
+          _ek.NO_CONVERGENCE: "Newton did not converge", _ek.DIVERGED: "divergence_limit"}
+CONTACT = ("full", "partial", "lost")
+
+
+def _f64(x: Any) -> Array:
+    return np.array(x, dtype=np.float64, order="C")
+
+
+class SealPlant:
+    """Constant-speed rotor-seal dynamics stepped in control intervals.
+
+    Parameters
+    ----------
+    model : RotorSystem or ReducedModel
+        Full FE model or its reduced-order model; the rotor file must mark a seal.
+    lp_speed, hp_speed : float
+        Rotor speeds, rad/s (must differ: the seal's friction needs sliding).
+    dt : float
+        Newmark substep, s.
+    n_sub : int
+        Substeps per control step.
+    actuator_dofs : sequence of int
+        Physical DOFs the actuator forces act on.
+    sensor_dofs : sequence of int
+        Physical DOFs monitored (the observations and the reward).
+    track_tau : float
+        Time constant of the order tracker, s.
+    divergence_limit : float
+        Largest admissible |displacement| of a sensor or seal translation, m.
+    newton_tol, max_newton
+        Newton tolerance (relative, on the seal DOFs) and iterations allowed per substep.
+    """
+
+    def __init__(self, model: RotorSystem | ReducedModel, lp_speed: float, hp_speed: float,
+                 dt: float, n_sub: int, actuator_dofs: Sequence[int],
+                 sensor_dofs: Sequence[int], track_tau: float = 0.02,
+                 divergence_limit: float = 0.01, newton_tol: float = 1e-10,
+                 max_newton: int = 30) -> None:
+        self.model = model
+        system = model.system if isinstance(model, ReducedModel) else model
+        self.system = system
+        self.w = (float(lp_speed), float(hp_speed))
+        self.dt, self.n_sub = float(dt), int(n_sub)
+        n_phys = system.n_dof
+        self.T = model.T if isinstance(model, ReducedModel) else None
+        n = model.M.shape[0]
+        h = self.dt
+        c0, c1 = 1.0 / (_ek.BETA * h * h), _ek.GAMMA / (_ek.BETA * h)
+        self.D = _f64(model.damping(*self.w))
+        J = c0 * model.M + c1 * self.D + model.K
+        J_inv = sla.lu_solve(sla.lu_factor(J), np.eye(n))
+
+        def rows(dofs: Sequence[int] | NDArray[np.intp]) -> Array:
+            d = np.asarray(dofs, dtype=np.intp)
+            return _f64(self.T[d] if self.T is not None else np.eye(n_phys)[d])
+
+        self.rows = rows
+        self.seal_dofs = system.seal_dofs()
+        self.Ts = rows(self.seal_dofs)
+        self.act_rows = rows(actuator_dofs)
+        self.sens_rows = rows(sensor_dofs)
+        self.J_inv = J_inv
+        self.JiM, self.JiD = _f64(J_inv @ model.M), _f64(J_inv @ self.D)
+        self.Z = _f64(J_inv @ self.Ts.T)
+        self.TsZ = _f64(self.Ts @ self.Z)
+        self.Za = _f64(J_inv @ self.act_rows.T)
+        self.divergence_limit = float(divergence_limit)
+        self.newton_tol, self.max_newton = float(newton_tol), int(max_newton)
+        n_s = len(sensor_dofs)
+        self.mu_track = 2.0 / (float(track_tau) / (h * self.n_sub))
+        # state (allocated once; reset() fills it)
+        self.q, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.theta, self.g = np.zeros(2), np.zeros((2, 8))
+        self.f_act = np.zeros(len(actuator_dofs))
+        self.u_cmd = np.zeros(len(actuator_dofs))
+        self.y, self.yd, self.ys = np.zeros(n_s), np.zeros(n_s), np.zeros(8)
+        self.z = np.zeros((2, n_s, 2))  # tracker phasors [rotor, channel, (re, im)]
+        self.resid = np.zeros(n_s)
+        self.info = np.zeros(1)
+        self.stats = np.zeros(4)  # see _env_kernels.env_step
+        self.lag = 1.0
+        self.set_unbalance(())
+
+    # ------------------------------------------------------------------ episode set-up
+    def set_unbalance(self, unbalance: Sequence[Unbalance]) -> None:
+        """Unbalances of the coming episode."""
+        self.unbalance = tuple(unbalance)
+        sysm = self.system
+        ix = np.array([sysm.dof(u.rotor, u.node, "x") for u in self.unbalance], dtype=np.intp)
+        n = self.q.size
+        self.Zux = _f64(self.J_inv @ self.rows(ix).T) if ix.size else np.zeros((n, 0))
+        self.Zuy = _f64(self.J_inv @ self.rows(ix + 1).T) if ix.size else np.zeros((n, 0))
+        self.unb_mag = _f64([u.magnitude for u in self.unbalance])
+        self.unb_phase = _f64([u.phase for u in self.unbalance])
+        self.unb_rotor = np.array([0 if u.rotor == "LP" else 1 for u in self.unbalance],
+                                  dtype=np.int64)
+        self.unb_rows_x = self.rows(ix) if ix.size else np.zeros((0, n))
+        self.unb_rows_y = self.rows(ix + 1) if ix.size else np.zeros((0, n))
+
+    def set_seal(self, params: SealParams) -> None:
+        """Seal parameters of the coming episode."""
+        self.params = params
+        # writeable copies of the arrays: one compiled kernel signature, also after pickling
+        self.seal_args = tuple(_f64(x) if isinstance(x, np.ndarray) else x
+                               for x in _kernel_args(self.w[0], self.w[1], params)[2:])
+
+    def linear_seal_model(self) -> RotorSystem | ReducedModel:
+        """The model with the seal linearised about the centred state added."""
+        k_lin, c_lin = seal_linearisation(self.w[0], self.w[1], self.params)
+        if self.T is None:
+            from dualrotor_gym.model.stability import with_seal
+            return with_seal(self.system, self.w[0], self.w[1], self.params)
+        Ts = self.Ts
+        model = cast(ReducedModel, self.model)
+        return dataclasses.replace(model, K=model.K + Ts.T @ k_lin @ Ts,
+                                   C=model.C + Ts.T @ c_lin @ Ts)
+
+    def growth_rate(self) -> tuple[float, float]:
+        """Largest ``Re(lambda)`` (1/s) of the seal-linearised model and its frequency (Hz).
+
+        The full model goes through :func:`dualrotor_gym.model.stability.seal_modes` (lowest
+        40 modes); a reduced one through the eigenvalues of its own seal-linearised state
+        matrix (the same linearisation, projected; milliseconds instead of a second).
+        """
+        if self.T is None:
+            m = seal_modes(self.system, self.w[0], self.w[1], self.params, n_modes=40)
+            sigma, i = growth_rate(m)
+            return sigma, float(m.frequency_hz[i])
+        lin = self.linear_seal_model()
+        n = lin.M.shape[0]
+        Minv = np.linalg.inv(lin.M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-Minv @ lin.K, -Minv @ lin.damping(*self.w)]])
+        lam = np.linalg.eigvals(A)
+        i = int(np.argmax(lam.real))
+        return float(lam[i].real), float(abs(lam[i].imag) / (2 * np.pi))
+
+    def steady_state(self, rotor: str | None = None) -> tuple[Array, Array]:
+        """Physical (q, v) of the seal-linearised harmonic unbalance response at t = 0
+        (Newmark's discrete frequency), of one rotor's unbalances or (None) of all."""
+        unb = [u for u in self.unbalance if rotor is None or u.rotor == rotor]
+        return unbalance_steady_state(self.linear_seal_model(), self.w[0], self.w[1], unb,
+                                      dt=self.dt)
+
+    def start(self, q0: Array, v0: Array) -> None:
+        """Start at physical ``q0, v0`` (t = 0): project, consistent acceleration, tracker
+        phasors from the harmonic response, actuators at zero force."""
+        system, T = self.system, self.T
+        q = T.T @ (system.M @ q0) if T is not None else _f64(q0)
+        v = T.T @ (system.M @ v0) if T is not None else _f64(v0)
+        f = np.zeros(q.size)
+        for u, rx, ry in zip(self.unbalance, self.unb_rows_x, self.unb_rows_y, strict=True):
+            k = 0 if u.rotor == "LP" else 1
+            fx, fy = unbalance_force(u, 0.0, self.w[k], 0.0)
+            f += rx * fx + ry * fy
+        load = seal_load(self.Ts @ q, self.Ts @ v, self.w[0], self.w[1], self.params)
+        f += self.Ts.T @ load
+        M = self.model.M
+        self.a[:] = sla.cho_solve(sla.cho_factor(M), f - self.D @ v - self.model.K @ q)
+        self.q[:], self.v[:] = q, v
+        self.g[:] = load  # both rows: no extrapolation on the first substep
+        self.theta[:] = 0.0
+        self.f_act[:] = 0.0
+        self.u_cmd[:] = 0.0
+        self.y[:] = self.sens_rows @ q
+        self.yd[:] = self.sens_rows @ v
+        self.ys[:] = self.Ts @ q
+        self.resid[:] = 0.0
+        for k, rotor in enumerate(("LP", "HP")):
+            qk, vk = self.steady_state(rotor)
+            wn = 2.0 / self.dt * np.tan(0.5 * self.w[k] * self.dt)
+            sq = self.sens_rows @ (T.T @ (system.M @ qk) if T is not None else qk)
+            sv = self.sens_rows @ (T.T @ (system.M @ vk) if T is not None else vk)
+            self.z[k, :, 0] = sq  # q = Re(Z e^{i w t}): Z = q(0) - i v(0) / wn
+            self.z[k, :, 1] = -sv / wn if wn else 0.0
+
+    # ------------------------------------------------------------------ stepping
+    def advance(self) -> int:
+        """One control step with the commanded forces ``self.u_cmd`` (N); a status code."""
+        return int(_step_kernel(
+            self.JiM, self.JiD, self.Zux, self.Zuy, self.Za, self.Z, self.TsZ, self.Ts,
+            self.dt, self.w[0], self.w[1], self.q, self.v, self.a, self.theta, self.g,
+            self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act, self.u_cmd,
+            self.lag, *self.seal_args, self.newton_tol, self.max_newton, self.sens_rows,
+            self.divergence_limit, self.y, self.yd, self.ys, self.z, self.mu_track,
+            self.resid, self.stats, self.info))
+
+    def physical_state(self) -> tuple[Array, Array]:
+        """Physical displacements and velocities now (m, rad; m/s, rad/s)."""
+        if self.T is None:
+            return self.q.copy(), self.v.copy()
+        return self.T @ self.q, self.T @ self.v
+
+    def contact(self) -> str:
+        """Contact state of the seal faces now: "full", "partial" or "lost" (worst face)."""
+        p = self.params
+        code = _ek.contact_state(self.ys, p.z0, p.r_s, p._face_sign, p._face_offset)
+        return CONTACT[int(code)]

@@ -1,0 +1,380 @@
+"""``DualRotorSeal-v0``: active dampers against seal-induced self-excited vibration."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from dualrotor_gym.envs.params import SPLITS, Value, check_value, sample
+from dualrotor_gym.envs.plant import CONTACT, STATUS, SealPlant
+from dualrotor_gym.errors import ParameterError
+from dualrotor_gym.model import _env_kernels as _ek
+from dualrotor_gym.model.assembly import RotorSystem, assemble
+from dualrotor_gym.model.excitation import Unbalance
+from dualrotor_gym.model.modal import rpm_to_rad_s
+from dualrotor_gym.model.reduction import ReducedModel, reduce_model
+from dualrotor_gym.model.seal import SealParams
+
+OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
+REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2
+G25 = 2.5e-3  # m/s: ISO 1940 grade G2.5 (e * w)
+# default unbalance: G2.5 on the fan (42 kg, LP node 1) and the HPT1 disk (22 kg, HP node 17)
+DEFAULT_UNBALANCE = (("LP", 1, 42.0 * G25 / 1128.9, 0.0), ("HP", 17, 22.0 * G25 / 1466.1, 1.0))
+_RESET_KEYS = {"k_s", "mu", "N0", "unbalance_scale", "perturbation"}
+
+
+class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+    """Suppress the inter-shaft seal's self-excited vibration with active dampers.
+
+    Description
+    -----------
+    The default aero-engine dual rotor (``dualrotor_gym/data/default_engine.toml``) turns at
+    constant speeds (LP 10,780 rpm, HP 14,000 rpm); the LP and HP shafts touch only through
+    the nonlinear friction of the inter-shaft graphite seal, which above a ``mu * k_s``
+    threshold makes a forward mode (~59 Hz) grow until contact loss limits it. Active
+    dampers at chosen supports push on the shaft there. Each step is one control interval
+    (``control_dt``, default 0.5 ms) of coupled rotor-seal dynamics: average-acceleration
+    Newmark with ``dt`` substeps (default 1e-4 s, 5 substeps), the seal evaluated exactly
+    at each substep (Newton), on the 60-mode reduced model by default (``model="full"``:
+    the 244-DOF FE model). The commanded force is held over the interval (zero-order hold)
+    or followed by a first-order actuator lag.
+
+    Action Space
+    ------------
+    ``Box(-1, 1, (2 * len(actuators),), float32)``: ``[Fx, Fy]`` per actuated support, in
+    units of ``force_limit`` (N). Out-of-range values are clipped (``info["clipped"]``
+    counts them); NaN/inf or a wrong shape raise ValueError.
+
+    Observation Space
+    -----------------
+    ``Box(float32)``, in this order: ``x, y`` at each sensed support (m / 1e-5, plus
+    Gaussian sensor noise of ``sensor_noise`` m), clipped to ``+-obs_bound``; optionally
+    (``observe_velocity``) their velocities (m/s / (1e-5 * wL)), same bound; the speeds
+    normalised by the operating speeds (in [0, 2]); optionally (``observe_action``) the
+    previous action (in [-1, 1]). Seal parameters, growth rates and contact are never
+    observed (they are in ``info``).
+
+    Rewards
+    -------
+    ``r = nonsync + total + effort`` (each term <= 0, all in ``info["reward_terms"]``):
+    ``nonsync = -w_nonsync * mean_c (e_c / 1e-6 m)^2`` with ``e_c`` the non-synchronous
+    residual of sensor channel ``c``: the true displacement minus its 1x LP and 1x HP
+    parts, tracked online by an adaptive notch (LMS) per order at the known spin angles
+    (time constant ``track_tau``, s; phasors start from the harmonic response, so there is
+    no warm-up); ``total = -w_total * mean_c (x_c / 1e-6 m)^2``;
+    ``effort = -w_effort * mean(action^2)``. Both vibration terms use the true
+    (noise-free) displacements. On divergence, with no finite state to score, they take
+    their value at an amplitude of ``rub_clearance``.
+
+    Starting State
+    --------------
+    The harmonic unbalance response of the seal-linearised model at t = 0 (Newmark's
+    discrete frequency: no transient from it), plus a random perturbation in the lowest 20
+    undamped modes (displacement and velocity) whose largest translation is
+    ``perturbation`` m (default 1e-7), so that an unstable seal's mode can grow.
+
+    Episode End
+    -----------
+    Terminated on rub (a sensed support's radial amplitude exceeds ``rub_clearance`` m,
+    ``info["rub"]``) or divergence (non-finite state, Newton failure, or a sensed/seal
+    translation beyond ``divergence_limit`` m, ``info["diverged"]``; the observation is
+    then the last finite one). Truncation: ``max_episode_steps`` of the registration
+    (2000 steps = 1 s).
+
+    Arguments
+    ---------
+    k_s, mu, N0 : float or (low, high), optional
+        Seal stiffness (N/m, log-uniform range), friction coefficient, preload (N); sampled
+        per episode. Defaults: the split's ranges, else k_s = 5e7 (unstable, ~4 1/s), mu =
+        0.3, N0 = 50. ``reset(options={"k_s": ..., ...})`` fixes any for one episode (also
+        ``unbalance_scale`` and ``perturbation``).
+    split : {"train", "test"}, optional
+        Disjoint k_s / mu ranges (see :mod:`dualrotor_gym.envs.params`).
+    unbalance_scale : float or (low, high)
+        Multiplier of the default G2.5 unbalances (-), default 1.
+    actuators, sensors : sequence of str
+        Support names (default ``("2#", "3#")`` both).
+    force_limit : float
+        Actuator force at action 1, N (default 200).
+    actuator_tau : float
+        First-order actuator lag time constant, s (0: none).
+    control_dt, dt : float
+        Control interval and Newmark substep, s (control_dt a multiple of dt).
+    model : {"reduced", "full"} ; n_modes : int
+        Reduced-order model with ``n_modes`` modes (default 60) or the full FE model.
+    sensor_noise : float
+        Std of the displacement noise, m (velocities: times wL); drawn from ``np_random``.
+    observe_velocity, observe_action : bool
+    w_nonsync, w_total, w_effort : float
+        Reward weights (>= 0): 1, 0.1, 0.01.
+    rub_clearance, divergence_limit : float
+        m (defaults 5e-5, 1e-2).
+    perturbation : float
+        Largest translation of the initial perturbation, m.
+    track_tau : float
+        Order tracker time constant, s (default 0.02).
+    seal_n_uniform : int
+        Points of the seal's full-contact quadrature (``SealParams.n_uniform``), default 8:
+        exact for the trigonometric terms (degree <= 2) and, for the friction direction,
+        an error ~ rho^8 with rho = lateral / spin sliding speed (< 1e-2 below rub here).
+    system : RotorSystem, optional
+        Another rotor model (default: the shipped engine); it must mark a seal.
+    render_mode : None or "rgb_array"
+        An orbit and spectrum figure of the sensed supports (matplotlib, Agg).
+
+    Version History
+    ---------------
+    v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}  # noqa: RUF012 (gym.Env's)
+
+    def __init__(self, *, k_s: Value | None = None, mu: Value | None = None,
+                 N0: Value = 50.0, split: str | None = None, unbalance_scale: Value = 1.0,
+                 actuators: Sequence[str] = ("2#", "3#"), sensors: Sequence[str] = ("2#", "3#"),
+                 force_limit: float = 200.0, actuator_tau: float = 0.0,
+                 control_dt: float = 5e-4, dt: float = 1e-4, model: str = "reduced",
+                 n_modes: int = 60, sensor_noise: float = 0.0, observe_velocity: bool = False,
+                 observe_action: bool = False, w_nonsync: float = 1.0, w_total: float = 0.1,
+                 w_effort: float = 0.01, rub_clearance: float = 5e-5,
+                 divergence_limit: float = 1e-2, perturbation: float = 1e-7,
+                 track_tau: float = 0.02, seal_n_uniform: int = 8,
+                 render_mode: str | None = None, system: RotorSystem | None = None) -> None:
+        if split is not None and split not in SPLITS:
+            raise ParameterError(f"split must be one of {sorted(SPLITS)} or None, got {split!r}")
+        rng_k = SPLITS[split].k_s if split else 5e7
+        rng_m = SPLITS[split].mu if split else 0.3
+        self.ranges: dict[str, Value] = {
+            "k_s": check_value("k_s", rng_k if k_s is None else k_s),
+            "mu": check_value("mu", rng_m if mu is None else mu, positive=False),
+            "N0": check_value("N0", N0),
+            "unbalance_scale": check_value("unbalance_scale", unbalance_scale, positive=False),
+            "perturbation": check_value("perturbation", perturbation, positive=False)}
+        for name, val in (("force_limit", force_limit), ("control_dt", control_dt), ("dt", dt),
+                          ("rub_clearance", rub_clearance), ("track_tau", track_tau),
+                          ("divergence_limit", divergence_limit)):
+            if not (np.isfinite(val) and val > 0):
+                raise ParameterError(f"{name} must be finite and > 0, got {val!r}")
+        for name, val in (("actuator_tau", actuator_tau), ("sensor_noise", sensor_noise),
+                          ("w_nonsync", w_nonsync), ("w_total", w_total),
+                          ("w_effort", w_effort)):
+            if not (np.isfinite(val) and val >= 0):
+                raise ParameterError(f"{name} must be finite and >= 0, got {val!r}")
+        n_sub = round(control_dt / dt)
+        if n_sub < 1 or abs(n_sub * dt - control_dt) > 1e-9 * control_dt:
+            raise ParameterError(f"control_dt = {control_dt:g} s must be a multiple of "
+                                 f"dt = {dt:g} s")
+        if model not in ("reduced", "full"):
+            raise ParameterError(f"model must be 'reduced' or 'full', got {model!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.seal_n_uniform = int(seal_n_uniform)
+        sysm = assemble() if system is None else system
+        if sysm.spec.seal is None:
+            raise ParameterError("the rotor file marks no seal node pair ([seal] table)")
+        self.system = sysm
+        self.actuators, self.sensors = tuple(actuators), tuple(sensors)
+        if not self.actuators or not self.sensors:
+            raise ParameterError("actuators and sensors must name at least one support")
+        act = [d for b in self.actuators for d in sysm.bearing_dofs(b)]
+        sens = [d for b in self.sensors for d in sysm.bearing_dofs(b)]
+        self.model: RotorSystem | ReducedModel = (reduce_model(sysm, n_modes)
+                                                  if model == "reduced" else sysm)
+        self.w_op = (rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm))
+        self.control_dt, self.dt = float(control_dt), float(dt)
+        self.force_limit, self.actuator_tau = float(force_limit), float(actuator_tau)
+        self.sensor_noise = float(sensor_noise)
+        self.observe_velocity, self.observe_action = bool(observe_velocity), bool(observe_action)
+        self.weights = (float(w_nonsync), float(w_total), float(w_effort))
+        self.rub_clearance = float(rub_clearance)
+        self._plant_args = (n_sub, act, sens, float(track_tau), float(divergence_limit))
+        self._build_plant()
+        n_a, n_s = len(act), len(sens)
+        self.obs_bound = float(max(10.0, 1.5 * rub_clearance / OBS_SCALE))
+        b = self.obs_bound
+        lo = [-b] * n_s * (2 if observe_velocity else 1) + [0.0, 0.0]
+        hi = [b] * n_s * (2 if observe_velocity else 1) + [2.0, 2.0]
+        if observe_action:
+            lo += [-1.0] * n_a
+            hi += [1.0] * n_a
+        self.observation_space = spaces.Box(np.array(lo, np.float32), np.array(hi, np.float32),
+                                            dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (n_a,), dtype=np.float32)
+        self._act_shape = (n_a,)
+        self._obs = np.zeros(len(lo), dtype=np.float32)
+        self._speeds = np.array([1.0, 1.0])
+        self._prev_action = np.zeros(n_a)
+        self._history: list[NDArray[np.float64]] = []
+        self.episode: dict[str, Any] = {}
+        self._done = True
+
+    # ------------------------------------------------------------------ plumbing
+    def _build_plant(self) -> None:
+        n_sub, act, sens, tau, lim = self._plant_args
+        self.plant = SealPlant(self.model, *self.w_op, self.dt, n_sub, act, sens,
+                               track_tau=tau, divergence_limit=lim)
+        self.plant.lag = 1.0 if self.actuator_tau == 0 else float(
+            -np.expm1(-self.dt / self.actuator_tau))
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle everything but the derived matrices (rebuilt on loading)."""
+        state = self.__dict__.copy()
+        plant = state.pop("plant")
+        state["_plant_state"] = {k: getattr(plant, k).copy() for k in _PLANT_STATE}
+        state["_plant_episode"] = (plant.unbalance, getattr(plant, "params", None))
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        saved, (unb, params) = state.pop("_plant_state"), state.pop("_plant_episode")
+        self.__dict__.update(state)
+        self._build_plant()
+        self.plant.set_unbalance(unb)
+        if params is not None:
+            self.plant.set_seal(params)
+        for k, val in saved.items():
+            getattr(self.plant, k)[...] = val
+
+    # ------------------------------------------------------------------ Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        super().reset(seed=seed)
+        opts = dict(options or {})
+        bad = set(opts) - _RESET_KEYS
+        if bad:
+            raise ParameterError(f"unknown reset option(s) {sorted(bad)}; allowed: "
+                                 f"{sorted(_RESET_KEYS)}")
+        rng = self.np_random
+        val = {k: sample(check_value(k, opts.get(k, r), positive=k in ("k_s", "N0")), rng,
+                         log=k == "k_s") for k, r in self.ranges.items()}
+        p = self.plant
+        spec_seal = self.system.spec.seal
+        r_s = spec_seal.r_s if spec_seal is not None and spec_seal.r_s else 0.04
+        p.set_seal(SealParams(k_s=val["k_s"], N0=val["N0"], mu=val["mu"], r_s=r_s,
+                              n_uniform=self.seal_n_uniform))
+        unb = [Unbalance(r, n, val["unbalance_scale"] * m, ph)
+               for r, n, m, ph in DEFAULT_UNBALANCE if r in self.system.rotor_names]
+        p.set_unbalance(unb)
+        sigma, f_hz = p.growth_rate()
+        q0, v0 = p.steady_state()
+        dq, dv = self._perturbation(val["perturbation"], rng)
+        self.q0, self.v0 = q0 + dq, v0 + dv
+        p.start(self.q0, self.v0)
+        self._prev_action[:] = 0.0
+        self._history = [p.y.copy()]
+        self.t, self._done = 0.0, False
+        self.episode = {"seal": {"k_s": val["k_s"], "mu": val["mu"], "N0": val["N0"],
+                                 "r_s": r_s},
+                        "unbalance_scale": val["unbalance_scale"],
+                        "perturbation_m": val["perturbation"], "growth_rate": sigma,
+                        "growth_frequency_hz": f_hz}
+        info = self._info(0, "ok", p.contact())
+        return self._observe(), info
+
+    def _perturbation(self, amp: float, rng: np.random.Generator
+                      ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Random displacement and velocity in the lowest 20 undamped modes, scaled so that
+        the largest translation of the displacement is ``amp`` m."""
+        if not hasattr(self, "_modes"):
+            import scipy.linalg as sla
+            m = self.model
+            k = min(20, m.M.shape[0] - 1)
+            lam, phi = sla.eigh(m.K, m.M, subset_by_index=[0, k - 1])
+            T = getattr(m, "T", None)
+            self._modes = (np.sqrt(np.maximum(lam, 0.0)), phi if T is None else T @ phi)
+        om, phi = self._modes
+        c, d = rng.normal(size=om.size), rng.normal(size=om.size)
+        dq, dv = phi @ c, phi @ (om * d)
+        n = self.system.n_dof
+        peak = np.max(np.abs(dq[np.r_[0:n:4, 1:n:4]]))
+        s = amp / peak if peak > 0 else 0.0
+        return s * dq, s * dv
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], SupportsFloat, bool, bool,
+                                         dict[str, Any]]:
+        if self._done:
+            raise RuntimeError("call reset() before step() (the episode has ended)")
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self._act_shape:
+            raise ValueError(f"action must have shape {self._act_shape}, got {a.shape}")
+        vals = a.tolist()
+        if not all(map(math.isfinite, vals)):
+            raise ValueError(f"action must be finite, got {a}")
+        clipped = 0
+        if max(map(abs, vals)) > 1.0:
+            clipped = int(np.count_nonzero(np.abs(a) > 1.0))
+            a = np.clip(a, -1.0, 1.0)
+        p = self.plant
+        np.multiply(a, self.force_limit, out=p.u_cmd)
+        code = p.advance()
+        self.t += self.control_dt
+        self._prev_action[:] = a
+        w_ns, w_tot, w_eff = self.weights
+        eff = -w_eff * float(np.dot(a, a)) / a.size
+        if code == _ek.OK:
+            st = p.stats
+            ns = -w_ns * float(st[0]) / REWARD_SCALE ** 2
+            tot = -w_tot * float(st[1]) / REWARD_SCALE ** 2
+            rub = bool(st[2] > self.rub_clearance)
+            status = "rub" if rub else "ok"
+            contact = CONTACT[int(st[3])]
+            obs = self._observe()
+            if self.render_mode is not None:
+                self._history.append(p.y.copy())
+        else:  # no finite state to score: the clearance's worth; the last observation
+            ns = -w_ns * (self.rub_clearance / REWARD_SCALE) ** 2
+            tot = -w_tot * (self.rub_clearance / REWARD_SCALE) ** 2
+            status, contact, obs = "diverged", "unknown", self._obs.copy()
+        terminated = status != "ok"
+        self._done = terminated
+        info = self._info(clipped, status, contact, code)
+        info["reward_terms"] = {"nonsync": ns, "total": tot, "effort": eff}
+        return obs, ns + tot + eff, terminated, False, info
+
+    def _observe(self) -> NDArray[np.float32]:
+        p = self.plant
+        n_s = p.y.size
+        o = self._obs
+        b = self.obs_bound
+        noise = self.sensor_noise
+        y = p.y * (1.0 / OBS_SCALE)
+        if noise:
+            y += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
+        np.maximum(np.minimum(y, b, out=y), -b, out=o[:n_s])
+        i = n_s
+        if self.observe_velocity:
+            yd = p.yd * (1.0 / (OBS_SCALE * self.w_op[0]))
+            if noise:
+                yd += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
+            np.maximum(np.minimum(yd, b, out=yd), -b, out=o[i:i + n_s])
+            i += n_s
+        o[i:i + 2] = self._speeds
+        if self.observe_action:
+            o[i + 2:] = self._prev_action
+        return o.copy()
+
+    def _info(self, clipped: int, status: str, contact: str, code: int = _ek.OK
+              ) -> dict[str, Any]:
+        p = self.plant
+        return {"t": self.t, "status": status, "rub": status == "rub",
+                "diverged": status == "diverged",
+                "message": STATUS.get(code, "") if code != _ek.OK else "",
+                "clipped": clipped, "contact": contact,
+                "support_displacement_m": p.y.copy(), "actuator_force_n": p.f_act.copy(),
+                **self.episode, "seal": dict(self.episode["seal"])}
+
+    def render(self) -> NDArray[np.uint8] | None:
+        if self.render_mode != "rgb_array":
+            return None
+        from dualrotor_gym.envs.render import render_rgb
+
+        return render_rgb(np.array(self._history), self.sensors, self.control_dt)
+
+
+_PLANT_STATE = ("q", "v", "a", "theta", "g", "f_act", "u_cmd", "y", "yd", "ys", "z", "resid")

@@ -1,0 +1,329 @@
+"""Numba kernel of one environment step: k Newmark substeps with seal, unbalance and actuators.
+
+Private; the environments in :mod:`dualrotor_gym.envs` precompute every matrix and call
+:func:`env_step` once per control step. The scheme is the average-acceleration Newmark of
+``integrate.py`` / ``_integrate_kernels.newmark_constant_speed`` at constant speeds, with
+the same unbalance force, the same seal kernels and the same status codes, plus a force on
+a few physical DOFs (the actuators) held constant over each substep. Divergence is checked
+on the monitored DOFs and the seal's translations only (every node would cost a product
+with all translational rows per substep); the caller checks rub.
+
+It solves each step's Newton system differently (same solution, to Newton's tolerance):
+writing the Newmark updates as ``a = c0 q - alpha_n`` and ``v = c1 q + beta_n``, the step
+equation is::
+
+    J q = f + M alpha_n - D beta_n + Ts' F(Ts q, Ts v),       J = c0 M + c1 D + K
+
+so ``q = q_lin + Z g`` with ``q_lin = J^-1 (f + M alpha_n - D beta_n)``, ``Z = J^-1 Ts'``
+and ``g`` the seal load at the solution. Newton runs on the 8 seal DOFs ``y = Ts q`` only
+(``y = Ts q_lin + TsZ F(y, c1 y + Ts beta_n)``), starting from the seal load extrapolated
+from the two previous substeps, so the n-dimensional work is a few matrix-vector products
+per substep (``J^-1 M``, ``J^-1 D`` and ``J^-1`` times the load rows are precomputed) and
+Newton's iterations cost one seal evaluation plus an 8x8 solve each. The seal's Jacobian is
+evaluated at the starting guess only and kept over the substep's iterations (a chord
+method: it changes over one iteration by far less than the tolerance asks for, so the
+iterations converge about as fast as full Newton's, each with a load-only evaluation;
+typically 2 per substep).
+
+All arrays are float64 C-contiguous and writeable (``rows`` are dense basis rows, also for
+the full model, where they are rows of the identity); scalars are float64, int64 or bool.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from dualrotor_gym.model._integrate_kernels import (
+    BETA,
+    DIVERGED,
+    GAMMA,
+    NO_CONVERGENCE,
+    NON_FINITE,
+    OK,
+    _all_finite,
+    _solve_small,
+)
+from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
+
+__all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "contact_state",
+           "env_step", "env_substeps", "track_orders"]
+
+
+@njit(cache=True)
+def _gemv(A, x, out, add):
+    """``out = A @ x`` (or ``out += A @ x`` with ``add``) as plain loops: for the thin
+    matrices here (8 x n, n x 8, n x n_act) cheaper than a BLAS call."""
+    for i in range(A.shape[0]):
+        acc = out[i] if add else 0.0
+        for j in range(A.shape[1]):
+            acc += A[i, j] * x[j]
+        out[i] = acc
+
+
+@njit(cache=True)
+def env_substeps(
+    JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    q, v, a, theta, g, n_sub,
+    unb_mag, unb_phase, unb_rotor,
+    f_act, u_cmd, lag,
+    k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+    newton_tol, max_newton,
+    sens_rows, divergence_limit, out_y, out_yd, out_seal, info,
+):
+    """Run ``n_sub`` Newmark substeps in place; returns a status code (``OK``, ...).
+
+    Parameters
+    ----------
+    JiM, JiD : (n, n)
+        ``J^-1 M`` and ``J^-1 D``, ``J = 4/h^2 M + 2/h D + K``, ``D = C + wL G_LP + wH G_HP``.
+    Zux, Zuy : (n, n_unb)
+        ``J^-1`` times the transposed basis rows of the unbalance x and y DOFs.
+    Za : (n, n_act)
+        ``J^-1`` times the transposed basis rows of the actuated DOFs.
+    Z, TsZ, Ts : (n, 8), (8, 8), (8, n)
+        ``J^-1 Ts'``, ``Ts J^-1 Ts'`` and the seal DOFs' basis rows ``Ts``.
+    h, w_lp, w_hp : float
+        Substep (s) and rotor speeds (rad/s).
+    q, v, a : (n,)
+        State (m, m/s, m/s^2 in state coordinates), updated in place.
+    theta : (2,)
+        Spin angles of the LP and HP rotors (rad), updated in place.
+    g : (2, 8)
+        Seal load at the current and the previous substep (N, N m), extrapolated for
+        Newton's starting guess; updated in place.
+    n_sub : int
+        Number of substeps.
+    unb_mag, unb_phase, unb_rotor : (n_unb,)
+        Unbalances: ``m*e`` (kg m), phase (rad), rotor (0 LP, 1 HP).
+    f_act, u_cmd : (n_act,)
+        Actuator forces now (N; updated in place) and commanded (N).
+    lag : float
+        Fraction of ``u_cmd - f_act`` the actuator closes per substep before the substep
+        (1: no lag; ``1 - exp(-h / tau)`` for a first-order lag of time constant ``tau``);
+        the force is then held over the substep.
+    k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform
+        Seal parameters, as for ``_seal_kernels.seal_jacobian_kernel``.
+    newton_tol, max_newton
+        Newton stops when the increment of the seal DOFs is at most ``newton_tol`` times
+        their largest magnitude; ``max_newton`` iterations allowed.
+    sens_rows : (n_s, n)
+        Basis rows of the monitored physical DOFs (the sensors).
+    divergence_limit : float
+        Largest admissible magnitude of a monitored DOF (m).
+    out_y, out_yd : (n_s,)
+        Monitored DOFs and their rates after the last substep run.
+    out_seal : (8,)
+        The seal DOFs after the last substep run.
+    info : (1,)
+        The offending value when stopping on divergence (m).
+    """
+    n = q.shape[0]
+    n_unb = unb_mag.shape[0]
+    n_act = f_act.shape[0]
+    c0 = 1.0 / (BETA * h * h)
+    c1 = GAMMA / (BETA * h)
+    ka = 0.5 / BETA - 1.0
+    w = (w_lp, w_hp)
+    alpha = np.empty(n)
+    beta = np.empty(n)
+    q_lin = np.empty(n)
+    tmp = np.empty(n)
+    fx = np.empty(n_unb)
+    fy = np.empty(n_unb)
+    y = np.empty(8)
+    ys = np.empty(8)
+    sb = np.empty(8)
+    vs = np.empty(8)
+    fnl = np.empty(8)
+    k_nl = np.empty((8, 8))
+    c_nl = np.empty((8, 8))
+    J_nl = np.empty((8, 8))
+    S = np.empty((8, 8))
+    S0 = np.empty((8, 8))
+    res = np.empty(8)
+    for _ in range(n_sub):
+        for k in range(2):
+            theta[k] += h * w[k]
+        for i in range(n_unb):
+            wk = w[unb_rotor[i]]
+            ang = theta[unb_rotor[i]] + unb_phase[i]
+            fx[i] = unb_mag[i] * wk * wk * math.cos(ang)
+            fy[i] = unb_mag[i] * wk * wk * math.sin(ang)
+        for i in range(n_act):
+            f_act[i] += lag * (u_cmd[i] - f_act[i])
+        # a = c0 q - alpha, v = c1 q + beta
+        for j in range(n):
+            alpha[j] = c0 * (q[j] + h * v[j]) + ka * a[j]
+            beta[j] = v[j] + h * (1.0 - GAMMA) * a[j] - h * GAMMA * alpha[j]
+        np.dot(JiM, alpha, q_lin)
+        np.dot(JiD, beta, tmp)
+        for j in range(n):
+            q_lin[j] -= tmp[j]
+        if n_unb > 0:
+            _gemv(Zux, fx, q_lin, True)
+            _gemv(Zuy, fy, q_lin, True)
+        if n_act > 0:
+            _gemv(Za, f_act, q_lin, True)
+        _gemv(Ts, q_lin, ys, False)
+        _gemv(Ts, beta, sb, False)
+        for i in range(8):  # starting guess: the load extrapolated linearly in time
+            gg = g[0, i]
+            g[0, i] = 2.0 * gg - g[1, i]
+            g[1, i] = gg
+        for i in range(8):
+            y[i] = ys[i]
+        _gemv(TsZ, g[0], y, True)
+        converged = False
+        for it in range(max_newton):
+            for i in range(8):
+                vs[i] = c1 * y[i] + sb[i]
+            if it == 0:  # Jacobian at the starting guess, kept for the substep (chord)
+                seal_jacobian_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
+                                     face_offset, lateral, gl_x, gl_w, n_uniform, fnl, k_nl,
+                                     c_nl)
+                # dR/dy = I + TsZ J_nl,  J_nl = K_nl + c1 C_nl
+                for i in range(8):
+                    for j in range(8):
+                        J_nl[i, j] = k_nl[i, j] + c1 * c_nl[i, j]
+                for i in range(8):
+                    for j in range(8):
+                        acc_s = 1.0 if i == j else 0.0
+                        for u in range(8):
+                            acc_s += TsZ[i, u] * J_nl[u, j]
+                        S0[i, j] = acc_s
+            else:
+                seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
+                                 face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
+            # R(y) = y - ys - TsZ F
+            for i in range(8):
+                acc = y[i] - ys[i]
+                for j in range(8):
+                    acc -= TsZ[i, j] * fnl[j]
+                res[i] = -acc
+                for j in range(8):
+                    S[i, j] = S0[i, j]
+            _solve_small(S, res)  # res: the increment dy
+            dy_max = 0.0
+            y_max = 0.0
+            for i in range(8):
+                y[i] += res[i]
+                dy_max = max(dy_max, abs(res[i]))
+                y_max = max(y_max, abs(y[i]))
+            # load at the new y to first order (the error is of second order in dy)
+            for i in range(8):
+                acc = fnl[i]
+                for j in range(8):
+                    acc -= J_nl[i, j] * res[j]
+                g[0, i] = acc
+            if not _all_finite(y):
+                break
+            if dy_max <= newton_tol * max(y_max, 1e-12):
+                converged = True
+                break
+        _gemv(Z, g[0], q_lin, True)
+        for j in range(n):
+            q[j] = q_lin[j]
+            a[j] = c0 * q[j] - alpha[j]
+            v[j] = c1 * q[j] + beta[j]
+        if not (_all_finite(q) and _all_finite(v)):
+            return NON_FINITE
+        if not converged:
+            return NO_CONVERGENCE
+        _gemv(sens_rows, q, out_y, False)
+        peak = 0.0
+        for i in range(out_y.shape[0]):
+            peak = max(peak, abs(out_y[i]))
+        for i in range(8):
+            if i % 4 < 2:
+                peak = max(peak, abs(y[i]))
+        if peak > divergence_limit:
+            info[0] = peak
+            return DIVERGED
+    _gemv(sens_rows, q, out_y, False)
+    _gemv(sens_rows, v, out_yd, False)
+    for i in range(8):
+        out_seal[i] = y[i]
+    return OK
+
+
+@njit(cache=True)
+def track_orders(y, theta, z, mu, out_res):
+    """One update of the 1x LP / 1x HP order tracker; the residual into ``out_res``.
+
+    Per channel ``c`` the synchronous part is ``s = sum_k Re(z_k e^{i theta_k})``
+    (``z[k, c] = (re, im)``, k = 0 LP, 1 HP); the residual ``e = y - s`` is written out and
+    each phasor moves by ``mu * e * e^{-i theta_k}`` (least-mean-squares on the regressors
+    ``cos, -sin``: an adaptive notch at each order, time constant ``2 / mu`` samples, exact
+    at convergence for pure tones, and non-synchronous content passes into ``e``).
+    """
+    c_l = math.cos(theta[0])
+    s_l = math.sin(theta[0])
+    c_h = math.cos(theta[1])
+    s_h = math.sin(theta[1])
+    for c in range(y.shape[0]):
+        s = z[0, c, 0] * c_l - z[0, c, 1] * s_l + z[1, c, 0] * c_h - z[1, c, 1] * s_h
+        e = y[c] - s
+        out_res[c] = e
+        z[0, c, 0] += mu * e * c_l
+        z[0, c, 1] -= mu * e * s_l
+        z[1, c, 0] += mu * e * c_h
+        z[1, c, 1] -= mu * e * s_h
+
+
+@njit(cache=True)
+def contact_state(y, z0, r_s, face_sign, face_offset):
+    """Worst contact state over the faces at seal DOFs ``y``: 0 full, 1 partial, 2 lost."""
+    worst = 0
+    for i in range(face_sign.shape[0]):
+        d = face_offset[i]
+        ex = (y[0] + d * y[3]) - (y[4] + d * y[7])
+        ey = (y[1] - d * y[2]) - (y[5] - d * y[6])
+        c0 = -y[2] * ey + y[3] * ex
+        R = r_s * math.hypot(y[2] - y[6], y[3] - y[7])
+        m = z0 + face_sign[i] * c0
+        state = 2 if m <= -R else (0 if m >= R else 1)
+        worst = max(worst, state)
+    return worst
+
+
+@njit(cache=True)
+def env_step(
+    JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    q, v, a, theta, g, n_sub,
+    unb_mag, unb_phase, unb_rotor,
+    f_act, u_cmd, lag,
+    k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+    newton_tol, max_newton,
+    sens_rows, divergence_limit, out_y, out_yd, out_seal, z, mu_track, out_res, stats, info,
+):
+    """One control step: :func:`env_substeps`, then (if it succeeded) :func:`track_orders`
+    on the monitored displacements; returns the status code.
+
+    ``stats`` (4,) receives the mean squared residual and the mean squared displacement
+    over the monitored channels (m^2), the largest radial amplitude over consecutive (x, y)
+    channel pairs (m), and the seal's :func:`contact_state`.
+    """
+    code = env_substeps(
+        JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp, q, v, a, theta, g, n_sub,
+        unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
+        k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+        newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, info)
+    if code == OK:
+        track_orders(out_y, theta, z, mu_track, out_res)
+        n_s = out_y.shape[0]
+        s_res = 0.0
+        s_y = 0.0
+        amp = 0.0
+        for c in range(n_s):
+            s_res += out_res[c] * out_res[c]
+            s_y += out_y[c] * out_y[c]
+        for c in range(0, n_s - 1, 2):
+            amp = max(amp, math.hypot(out_y[c], out_y[c + 1]))
+        stats[0] = s_res / n_s
+        stats[1] = s_y / n_s
+        stats[2] = amp
+        stats[3] = contact_state(out_seal, z0, r_s, face_sign, face_offset)
+    return code
