@@ -1,8 +1,8 @@
 """Regenerate every paper-reproduction figure and table in one command.
 
 Run: ``python experiments/paper/run_all.py`` (about 3 minutes on 2 cores). It runs, in
-order, the stability scan of the paper's five observations and the scripts for Figs. 6-7,
-8-10 and 11-13; figures and JSON summaries land in ``experiments/paper/figures/``, and
+order, the stability scan of the paper's five observations, the scripts for Figs. 6-7,
+8-10 and 11-13, and the seal-position scan; figures and JSON summaries land in ``experiments/paper/figures/``, and
 ``experiments/paper/REPRODUCTION.md`` discusses them.
 """
 
@@ -18,6 +18,7 @@ STEPS = [
     HERE / "fig06_07_campbell_modes.py",
     HERE / "fig08_10_waterfalls.py",
     HERE / "fig11_13_operating_point.py",
+    HERE / "seal_position_scan.py",
 ]
 
 
