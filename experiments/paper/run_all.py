@@ -1,9 +1,9 @@
 """Regenerate every paper-reproduction figure and table in one command.
 
-Run: ``python experiments/paper/run_all.py`` (about 3 minutes on 2 cores). It runs, in
+Run: ``python experiments/paper/run_all.py`` (about 4 minutes on 2 cores). It runs, in
 order, the stability scan of the paper's five observations, the scripts for Figs. 6-7,
-8-10 and 11-13, and the seal-position scan; figures and JSON summaries land in ``experiments/paper/figures/``, and
-``experiments/paper/REPRODUCTION.md`` discusses them.
+8-10 and 11-13, and the seal-position scan; figures and JSON summaries land in
+``experiments/paper/figures/``, and ``experiments/paper/REPRODUCTION.md`` discusses them.
 """
 
 from __future__ import annotations
