@@ -21,6 +21,7 @@ def _register() -> None:
     if "DualRotorSeal-v0" not in gym.registry:
         gym.register(id="DualRotorSeal-v0",
                      entry_point="dualrotor_gym.envs.seal_env:DualRotorSealEnv",
+                     vector_entry_point="dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv",
                      max_episode_steps=2000)
 
 

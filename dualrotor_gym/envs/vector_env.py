@@ -1,0 +1,292 @@
+"""Native batched ``DualRotorSeal-v0``: ``N`` rotors stepped by one numba call per step.
+
+:class:`DualRotorSealVectorEnv` is what ``gymnasium.make_vec("DualRotorSeal-v0",
+num_envs=N, vectorization_mode="vector_entry_point", **kwargs)`` builds. It is
+observation-for-observation the :class:`~gymnasium.vector.SyncVectorEnv` of ``N``
+``gymnasium.make("DualRotorSeal-v0", **kwargs)`` (same seeds, same per-env random
+streams, same infos with ``_key`` masks, ``NEXT_STEP`` autoreset, truncation after
+``max_episode_steps``), but the model is built once, the matrices that depend only on the
+model and the speeds are shared, and a step is one call of
+:func:`dualrotor_gym.model._env_vector_kernels.env_step_batch` (``parallel=True``: its
+``prange`` twin) over the per-rotor states, instead of ``N`` Python ``step`` calls.
+
+Resets (episode start, autoreset) run the single environment's own ``reset`` on a
+template :class:`~dualrotor_gym.envs.seal_env.DualRotorSealEnv` with the env's random
+generator, then copy the plant's state into the batch: the sampling of the episode
+parameters, the harmonic start, the perturbation and the growth rate are the single env's
+code. A reset costs ~0.1 s (the seal-linearised harmonic response and eigenvalues).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, cast
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from dualrotor_gym.envs.plant import CONTACT, STATUS
+from dualrotor_gym.envs.seal_env import _PLANT_STATE, OBS_SCALE, REWARD_SCALE, DualRotorSealEnv
+from dualrotor_gym.errors import ParameterError
+from dualrotor_gym.model import _env_kernels as _ek
+from dualrotor_gym.model import _env_vector_kernels as _evk
+
+_SEAL_KEYS = ("k_s", "mu", "N0", "r_s")
+_EPISODE_KEYS = ("unbalance_scale", "perturbation_m", "growth_rate", "growth_frequency_hz")
+_batch = cast(Callable[..., None], _evk.env_step_batch)
+_batch_parallel = cast(Callable[..., None], _evk.env_step_batch_parallel)
+
+
+class DualRotorSealVectorEnv(VectorEnv):
+    """``num_envs`` copies of ``DualRotorSeal-v0`` in batch arrays, one kernel call a step.
+
+    Parameters
+    ----------
+    num_envs : int
+        Number of rotors (sub-environments), >= 1.
+    max_episode_steps : int
+        Truncation after this many steps of an episode (the registration's 2000 = 1 s at
+        the default 2 kHz); ``gymnasium.make_vec`` passes the registered value.
+    parallel : bool
+        Spread the rotors over numba's threads (``numba.prange``; ``numba.set_num_threads``
+        or ``NUMBA_NUM_THREADS`` set how many). Same results either way. Off by default:
+        on the 2-core development machine it gave up to 2x the serial rate at 64-256 envs,
+        but erratically (with numba's OpenMP layer the same run has dropped to ~2,000
+        env-steps/s, 10x below serial, at 16 envs; ``NUMBA_THREADING_LAYER=workqueue`` or
+        ``OMP_WAIT_POLICY=passive`` looked steadier). Time it on the target machine with
+        ``experiments/bench_env.py``.
+    **kwargs
+        The arguments of :class:`~dualrotor_gym.envs.seal_env.DualRotorSealEnv` (seal
+        ranges, actuators, sensors, weights, model, ...), the same for every rotor;
+        ``render_mode`` must be None.
+
+    Notes
+    -----
+    ``step(actions)`` takes ``(num_envs, n_act)`` actions in [-1, 1] (clipped, counted in
+    ``info["clipped"]``; NaN/inf or a wrong shape raise ValueError) and returns batched
+    observations ``(num_envs, n_obs)`` float32, rewards float64, terminations and
+    truncations bool, and an info dict whose entries are arrays over the envs with a
+    boolean mask ``info["_key"]`` (nested dicts likewise), as
+    :class:`~gymnasium.vector.SyncVectorEnv` builds them. Autoreset mode ``NEXT_STEP``: the
+    step after an env's episode ends resets that env (its action is ignored, its reward is
+    0, its info is the reset info). ``reset(seed=s)`` seeds env ``i`` with ``s + i``;
+    ``options`` go to every env's reset (``options["reset_mask"]``: reset only those).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,  # noqa: RUF012 (VectorEnv's)
+                "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, *, max_episode_steps: int = 2000,
+                 parallel: bool = False, **kwargs: Any) -> None:
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ParameterError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if int(max_episode_steps) != max_episode_steps or max_episode_steps < 1:
+            raise ParameterError(f"max_episode_steps must be an integer >= 1, got "
+                                 f"{max_episode_steps!r}")
+        if kwargs.get("render_mode") is not None:
+            raise ParameterError("the vector env does not render (render_mode must be None)")
+        self.template = DualRotorSealEnv(**kwargs)
+        t = self.template
+        self.num_envs = n = int(num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.parallel = bool(parallel)
+        self.render_mode = None
+        self.single_observation_space = t.observation_space
+        self.single_action_space = t.action_space
+        self.observation_space = batch_space(t.observation_space, n)
+        self.action_space = batch_space(t.action_space, n)
+        p = t.plant
+        self._state = {k: np.zeros((n, *np.shape(getattr(p, k)))) for k in _PLANT_STATE}
+        self._stats = np.zeros((n, 4))
+        self._kinfo = np.zeros((n, 1))
+        self._codes = np.full(n, _ek.OK, dtype=np.int64)
+        self._unb_mag = np.zeros((n, 0))  # per-env unbalance m * e, sized on first reset
+        self._seal: list[NDArray[Any]] | None = None  # stacked seal args, on first reset
+        self._episode = {k: np.zeros(n) for k in (*_SEAL_KEYS, *_EPISODE_KEYS)}
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._obs = np.zeros((n, *(t.observation_space.shape or ())), dtype=np.float32)
+        self._t = np.zeros(n)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=np.bool_)
+        self._ready = False
+
+    # ------------------------------------------------------------------ resets
+    def _reset_one(self, i: int, seed: int | None, options: dict[str, Any] | None
+                   ) -> dict[str, Any]:
+        """Reset env ``i`` through the template's ``reset`` with env ``i``'s generator."""
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i] = seeding.np_random(seed)[0]
+        t = self.template
+        t._np_random = self._rngs[i]
+        obs, info = t.reset(options=options)
+        p = t.plant
+        for k in _PLANT_STATE:
+            self._state[k][i] = getattr(p, k)
+        if self._seal is None:
+            self._unb_mag = np.zeros((self.num_envs, p.unb_mag.size))
+            self._seal = [np.zeros((self.num_envs, *np.shape(x)), dtype=np.asarray(x).dtype)
+                          for x in p.seal_args]
+        # the unbalance DOFs (hence the shared Zux, Zuy) are the same in every episode
+        self._unb_mag[i] = p.unb_mag
+        for arr, x in zip(self._seal, p.seal_args, strict=True):
+            arr[i] = x
+        for k in _SEAL_KEYS:
+            self._episode[k][i] = info["seal"][k]
+        for k in _EPISODE_KEYS:
+            self._episode[k][i] = info[k]
+        self._obs[i] = obs
+        self._t[i] = 0.0
+        self._steps[i] = 0
+        self._autoreset[i] = False
+        return info
+
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None
+              ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Reset all envs (or those of ``options["reset_mask"]``), seeds as SyncVectorEnv's:
+        None (fresh entropy on the first reset, else continue each env's stream), an int
+        ``s`` (env ``i`` gets ``s + i``) or a list of ``num_envs`` ints / None."""
+        n = self.num_envs
+        seeds: list[int | None]
+        if seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+        if len(seeds) != n:
+            raise ValueError(f"seed list must have num_envs = {n} entries, got {len(seeds)}")
+        opts = dict(options) if options is not None else None
+        mask = np.ones(n, dtype=np.bool_)
+        if opts is not None and "reset_mask" in opts:
+            mask = np.asarray(opts.pop("reset_mask"))
+            if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},) "
+                                 "with a True entry")
+            if not self._ready and not mask.all():
+                raise ValueError("the first reset must reset every env")
+        infos: dict[str, Any] = {}
+        for i in np.flatnonzero(mask):
+            infos = self._add_info(infos, self._reset_one(int(i), seeds[i], opts), int(i))
+        self._ready = True
+        return self._obs.copy(), infos
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, actions: Any) -> tuple[NDArray[np.float32], NDArray[np.float64],
+                                          NDArray[np.bool_], NDArray[np.bool_],
+                                          dict[str, Any]]:
+        """One control step of every env (NEXT_STEP autoreset); see the class notes."""
+        if not self._ready:
+            raise RuntimeError("call reset() before step()")
+        t = self.template
+        n = self.num_envs
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, "
+                             f"got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("actions must be finite")
+        over = np.abs(a) > 1.0
+        clipped = np.count_nonzero(over, axis=1)
+        if clipped.any():
+            a = np.clip(a, -1.0, 1.0)
+        resetting = self._autoreset.copy()
+        active = ~resetting
+        st = self._state
+        st["u_cmd"][active] = a[active] * t.force_limit
+        p = t.plant
+        assert self._seal is not None
+        kernel = _batch_parallel if self.parallel else _batch
+        kernel(active, self._codes, p.JiM, p.JiD, p.Zux, p.Zuy, p.Za, p.Z, p.TsZ, p.Ts,
+               p.dt, p.w[0], p.w[1], st["q"], st["v"], st["a"], st["theta"], st["g"],
+               p.n_sub, self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"], st["u_cmd"],
+               p.lag, *self._seal, p.newton_tol, p.max_newton, p.sens_rows,
+               p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"], p.mu_track,
+               st["resid"], self._stats, self._kinfo)
+        self._t[active] += t.control_dt
+        self._steps[active] += 1
+        ok = active & (self._codes == _ek.OK)
+        bad = active & ~ok
+        w_ns, w_tot, w_eff = t.weights
+        stats = self._stats
+        r_fail = (t.rub_clearance / REWARD_SCALE) ** 2
+        ns = np.where(ok, -w_ns * stats[:, 0] / REWARD_SCALE ** 2, -w_ns * r_fail)
+        tot = np.where(ok, -w_tot * stats[:, 1] / REWARD_SCALE ** 2, -w_tot * r_fail)
+        eff = -w_eff * np.einsum("ij,ij->i", a, a) / a.shape[1]
+        rub = ok & (stats[:, 2] > t.rub_clearance)
+        self._observe(ok, a)
+        rewards = np.where(active, ns + tot + eff, 0.0)
+        terminated = rub | bad
+        truncated = active & (self._steps >= self.max_episode_steps)
+        status = np.where(bad, "diverged", np.where(rub, "rub", "ok")).astype(object)
+        contact = np.array(CONTACT, dtype=object)[stats[:, 3].astype(np.int64).clip(0, 2)]
+        contact[bad] = "unknown"
+        message = np.array([STATUS.get(int(c), "") if c != _ek.OK else "" for c in
+                            self._codes], dtype=object) if bad.any() else np.full(n, "",
+                                                                                  object)
+        infos = self._step_info(active, clipped, status, rub, bad, message, contact,
+                                ns, tot, eff)
+        for i in np.flatnonzero(resetting):
+            infos = self._add_info(infos, self._reset_one(int(i), None, None), int(i))
+        self._autoreset = terminated | truncated
+        return self._obs.copy(), rewards, terminated, truncated, infos
+
+    def _observe(self, ok: NDArray[np.bool_], a: NDArray[np.float64]) -> None:
+        """Write the observations of the envs that stepped fine (as the single env's)."""
+        t = self.template
+        st = self._state
+        n_s = st["y"].shape[1]
+        b = t.obs_bound
+        noise = t.sensor_noise
+        y = st["y"][ok] * (1.0 / OBS_SCALE)
+        yd = st["yd"][ok] * (1.0 / (OBS_SCALE * t.w_op[0])) if t.observe_velocity else None
+        if noise:  # per env, in the single env's order: displacements, then velocities
+            for j, i in enumerate(np.flatnonzero(ok)):
+                rng = cast(np.random.Generator, self._rngs[i])
+                y[j] += rng.normal(0.0, noise / OBS_SCALE, n_s)
+                if yd is not None:
+                    yd[j] += rng.normal(0.0, noise / OBS_SCALE, n_s)
+        o = self._obs
+        o[ok, :n_s] = np.clip(y, -b, b)
+        k = n_s
+        if yd is not None:
+            o[ok, k:k + n_s] = np.clip(yd, -b, b)
+            k += n_s
+        o[ok, k:k + 2] = t._speeds
+        if t.observe_action:
+            o[ok, k + 2:] = a[ok]
+
+    def _step_info(self, active: NDArray[np.bool_], clipped: NDArray[np.int64],
+                   status: NDArray[Any], rub: NDArray[np.bool_], bad: NDArray[np.bool_],
+                   message: NDArray[Any], contact: NDArray[Any], ns: NDArray[np.float64],
+                   tot: NDArray[np.float64], eff: NDArray[np.float64]) -> dict[str, Any]:
+        """The batched step info of the stepped envs (SyncVectorEnv's layout and dtypes);
+        the resetting envs' entries are filled by their reset infos afterwards."""
+        m = active.copy()
+        ep = self._episode
+        zero = np.zeros(self.num_envs)
+        info: dict[str, Any] = {
+            "t": np.where(active, self._t, 0.0), "status": status, "rub": rub, "diverged": bad,
+            "message": message, "clipped": np.where(active, clipped, 0).astype(np.int64),
+            "contact": contact, "support_displacement_m": self._state["y"].copy(),
+            "actuator_force_n": self._state["f_act"].copy(),
+            "seal": {k: ep[k].copy() for k in _SEAL_KEYS},
+            **{k: ep[k].copy() for k in _EPISODE_KEYS},
+            "reward_terms": {"nonsync": np.where(active, ns, zero),
+                             "total": np.where(active, tot, zero),
+                             "effort": np.where(active, eff, zero)}}
+        for k in _SEAL_KEYS:
+            info["seal"][f"_{k}"] = m.copy()
+        for k in ("nonsync", "total", "effort"):
+            info["reward_terms"][f"_{k}"] = m.copy()
+        if not active.any():  # only resets: SyncVectorEnv has no reward_terms key then
+            del info["reward_terms"]
+        for k in [k for k in info if not k.startswith("_")]:
+            info[f"_{k}"] = m.copy()
+        return info
+
+    def close(self, **kwargs: Any) -> None:
+        """Nothing to release (no processes, no files)."""
