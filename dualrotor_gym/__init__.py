@@ -2,8 +2,8 @@
 
 Physics lives in :mod:`dualrotor_gym.model` (numpy, scipy, numba only); the Gymnasium
 environments in :mod:`dualrotor_gym.envs`. Importing the package registers
-``DualRotorSeal-v0`` (the registration imports nothing heavy: Gymnasium loads the
-environment module on ``gymnasium.make``).
+``DualRotorSeal-v0`` and ``DualRotorSealSpeed-v0`` (the registration imports nothing heavy:
+Gymnasium loads the environment module on ``gymnasium.make``).
 """
 
 from __future__ import annotations
@@ -23,6 +23,10 @@ def _register() -> None:
                      entry_point="dualrotor_gym.envs.seal_env:DualRotorSealEnv",
                      vector_entry_point="dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv",
                      max_episode_steps=2000)
+    if "DualRotorSealSpeed-v0" not in gym.registry:
+        gym.register(id="DualRotorSealSpeed-v0",
+                     entry_point="dualrotor_gym.envs.speed_env:DualRotorSealSpeedEnv",
+                     max_episode_steps=4000)
 
 
 _register()

@@ -1,8 +1,11 @@
 """Gymnasium environments of the dual rotor with the inter-shaft seal.
 
 ``DualRotorSeal-v0`` (:class:`DualRotorSealEnv`): constant speeds, active dampers at
-supports against the seal's self-excited vibration. ``import dualrotor_gym`` registers it
-with ``max_episode_steps=2000`` (1 s at the default 2 kHz control rate).
+supports against the seal's self-excited vibration (``max_episode_steps=2000``, 1 s at the
+default 2 kHz control rate; native vector env :class:`~dualrotor_gym.envs.vector_env.
+DualRotorSealVectorEnv` through ``gymnasium.make_vec``). ``DualRotorSealSpeed-v0``
+(:class:`DualRotorSealSpeedEnv`): speed-schedule commands to reach a target operating point
+across critical speeds (``max_episode_steps=4000``). ``import dualrotor_gym`` registers both.
 
 Layers: this package imports :mod:`dualrotor_gym.model`; the model never imports Gymnasium.
 The physics of a step lives in :mod:`dualrotor_gym.envs.plant` (no Gymnasium there) and the
@@ -12,5 +15,6 @@ numba kernel ``dualrotor_gym.model._env_kernels``.
 from __future__ import annotations
 
 from dualrotor_gym.envs.seal_env import DualRotorSealEnv
+from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv
 
-__all__ = ["DualRotorSealEnv"]
+__all__ = ["DualRotorSealEnv", "DualRotorSealSpeedEnv"]
