@@ -136,13 +136,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"\nwrote {out / 'campbell.png'}, {out / 'mode_shapes.png'}, {out / 'rotor.png'}")
     return 0
 
-# Unbalance defaults: ISO 1940 balance grade G2.5 (e*w = 2.5 mm/s) at the operating speeds
-# of the default model, on the fan (42 kg) and the first HP turbine disk (22 kg).
-G25 = 2.5e-3  # m/s
-
 # Seal parameters when neither an option nor the rotor file's [seal] table gives one
-# (r_s: the LP shaft's outer radius at the default model's seal; provisional until the
-# seal calibration lands). Keys are SealParams fields; values N/m, N, -, m.
+# (r_s: the LP shaft's outer radius at the default model's seal). Keys are SealParams
+# fields; values N/m, N, -, m.
 SEAL_DEFAULTS = {"k_s": 1e7, "N0": 50.0, "mu": 0.3, "r_s": 0.04}
 _SEAL_OPTION = {"k_s": "k_s", "N0": "n0", "mu": "mu", "r_s": "r_s"}  # field -> args name
 
@@ -344,12 +340,15 @@ def _add_seal_options(p: argparse.ArgumentParser, *, k_s: bool = True, mu: bool 
 
 
 def _add_unbalance_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--unbalance-lp", type=_nonneg_float, default=42.0 * G25 / 1128.9,
+    from dualrotor_gym.model.excitation import DEFAULT_MODEL_UNBALANCE
+
+    (_, lp_node, lp_mag), (_, hp_node, hp_mag) = DEFAULT_MODEL_UNBALANCE
+    p.add_argument("--unbalance-lp", type=_nonneg_float, default=lp_mag,
                    help="LP unbalance, kg m (default: G2.5 on the 42 kg fan)")
-    p.add_argument("--unbalance-lp-node", type=int, default=1, help="LP unbalance node")
-    p.add_argument("--unbalance-hp", type=_nonneg_float, default=22.0 * G25 / 1466.1,
+    p.add_argument("--unbalance-lp-node", type=int, default=lp_node, help="LP unbalance node")
+    p.add_argument("--unbalance-hp", type=_nonneg_float, default=hp_mag,
                    help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
-    p.add_argument("--unbalance-hp-node", type=int, default=17, help="HP unbalance node")
+    p.add_argument("--unbalance-hp-node", type=int, default=hp_node, help="HP unbalance node")
 
 
 def build_parser() -> argparse.ArgumentParser:

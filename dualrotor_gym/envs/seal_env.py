@@ -16,16 +16,16 @@ from dualrotor_gym.envs.plant import CONTACT, STATUS, SealPlant
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.model import _env_kernels as _ek
 from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import Unbalance
+from dualrotor_gym.model.excitation import DEFAULT_MODEL_UNBALANCE, Unbalance
 from dualrotor_gym.model.modal import rpm_to_rad_s
 from dualrotor_gym.model.reduction import ReducedModel, reduce_model
 from dualrotor_gym.model.seal import SealParams
 
 OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
 REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2
-G25 = 2.5e-3  # m/s: ISO 1940 grade G2.5 (e * w)
-# default unbalance: G2.5 on the fan (42 kg, LP node 1) and the HPT1 disk (22 kg, HP node 17)
-DEFAULT_UNBALANCE = (("LP", 1, 42.0 * G25 / 1128.9, 0.0), ("HP", 17, 22.0 * G25 / 1466.1, 1.0))
+# default unbalance: the default model's G2.5 (model.excitation), HP phase 1 rad
+DEFAULT_UNBALANCE = tuple((r, n, m, 0.0 if r == "LP" else 1.0)
+                          for r, n, m in DEFAULT_MODEL_UNBALANCE)
 _RESET_KEYS = {"k_s", "mu", "N0", "unbalance_scale", "perturbation"}
 
 

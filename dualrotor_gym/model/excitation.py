@@ -172,3 +172,22 @@ def unbalance_force(u: Unbalance, theta: float, w: float, w_dot: float) -> tuple
     a = theta + u.phase
     c, s = np.cos(a), np.sin(a)
     return (u.magnitude * (w * w * c + w_dot * s), u.magnitude * (w * w * s - w_dot * c))
+
+
+# ISO 1940 balance grade G2.5: e * w = 2.5 mm/s (typical for turbine rotors).
+G2_5 = 2.5e-3  # m/s
+
+
+def balance_grade_unbalance(mass: float, speed: float, grade: float = G2_5) -> float:
+    """Permissible unbalance ``m * e`` (kg m) of a ``mass`` (kg) balanced to ``grade``
+    (``e * w``, m/s) at ``speed`` (rad/s)."""
+    return check_positive("mass", mass) * check_positive("grade", grade) / check_positive(
+        "speed", speed)
+
+
+# The default engine model's unbalance: G2.5 on the fan (42 kg, LP node 1) and the first HP
+# turbine disk (22 kg, HP node 17) at the operating speeds (1128.9 and 1466.1 rad/s), as
+# (rotor, node, kg m). Used by the CLI and the environments; the paper scripts compute the
+# same from the rotor file's disks.
+DEFAULT_MODEL_UNBALANCE = (("LP", 1, balance_grade_unbalance(42.0, 1128.9)),
+                           ("HP", 17, balance_grade_unbalance(22.0, 1466.1)))

@@ -10,12 +10,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import Unbalance
+from dualrotor_gym.model.excitation import Unbalance, balance_grade_unbalance
 from dualrotor_gym.model.modal import rpm_to_rad_s
 from dualrotor_gym.model.seal import SealForce, SealParams
 
 OUT = Path(__file__).resolve().parent / "figures"
-G25 = 2.5e-3  # m/s: ISO 1940 balance grade G2.5 (e * w)
 
 
 @dataclass(frozen=True)
@@ -59,5 +58,5 @@ def unbalance(sysm: RotorSystem) -> list[Unbalance]:
     wl, wh = rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm)
     fan = next(d for d in sysm.spec.rotor("LP").disks if d.name == "fan")
     hpt = next(d for d in sysm.spec.rotor("HP").disks if d.name == "HPT1")
-    return [Unbalance("LP", fan.node, fan.m * G25 / wl),
-            Unbalance("HP", hpt.node, hpt.m * G25 / wh, phase=0.0)]
+    return [Unbalance("LP", fan.node, balance_grade_unbalance(fan.m, wl)),
+            Unbalance("HP", hpt.node, balance_grade_unbalance(hpt.m, wh), phase=0.0)]
