@@ -46,7 +46,7 @@ from dualrotor_gym.errors import ParameterError, SpecError, check_positive
 from dualrotor_gym.model.assembly import RotorSystem, assemble
 from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
 from dualrotor_gym.model.harmonic import unbalance_steady_state
-from dualrotor_gym.model.integrate import NonlinearForce, simulate
+from dualrotor_gym.model.integrate import NonlinearForce, recorded_dofs, simulate
 from dualrotor_gym.model.reduction import ReducedModel, reduce_model
 from dualrotor_gym.model.results import STATUSES
 from dualrotor_gym.model.seal import SealForce, SealParams
@@ -54,7 +54,6 @@ from dualrotor_gym.model.spec import RotorSystemSpec, load_spec
 
 Array = NDArray[np.float64]
 MIN_WINDOW_SAMPLES = 16
-SEAL_CHANNELS = ("xL", "yL", "thxL", "thyL", "xH", "yH", "thxH", "thyH")
 _FORMAT = 1
 
 
@@ -277,11 +276,8 @@ def _work(i: int, lp: float, hp: float) -> tuple[int, tuple[str, str, Array]]:
 
 
 def recorded_channels(system: RotorSystem) -> list[str]:
-    """Channels a simulation records: ``"<support>.x"``, ``".y"``, then ``"seal.xL"``..."""
-    names = [f"{b.name}.{d}" for b in system.spec.bearings for d in ("x", "y")]
-    if system.spec.seal is not None:
-        names += [f"seal.{n}" for n in SEAL_CHANNELS]
-    return names
+    """Channels a simulation records (see :func:`~dualrotor_gym.model.integrate.recorded_dofs`)."""
+    return recorded_dofs(system)[1]
 
 
 def waterfall(

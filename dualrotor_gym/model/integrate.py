@@ -47,6 +47,7 @@ from dualrotor_gym.model.assembly import N_DOF_NODE, RotorSystem
 from dualrotor_gym.model.excitation import SpeedSchedule, Unbalance, unbalance_force
 from dualrotor_gym.model.reduction import ReducedModel
 from dualrotor_gym.model.results import SimulationResult
+from dualrotor_gym.model.seal import DOF_NAMES as SEAL_DOF_NAMES
 from dualrotor_gym.model.seal import SealForce, _kernel_args, seal_load
 
 Array = NDArray[np.float64]
@@ -69,8 +70,9 @@ class NonlinearForce(Protocol):
                  ) -> tuple[Array, Array, Array]: ...
 
 
-def _record_dofs(system: RotorSystem) -> tuple[NDArray[np.intp], list[str]]:
-    """x, y at every support, then the 8 seal DOFs (if the file marks a seal)."""
+def recorded_dofs(system: RotorSystem) -> tuple[NDArray[np.intp], list[str]]:
+    """The DOFs a simulation records and their channel names: x, y at every support
+    (``"2#.x"``), then the 8 seal DOFs (``"seal.xL"`` ..., if the file marks a seal)."""
     dofs, names = [], []
     for b in system.spec.bearings:
         ix, iy = system.bearing_dofs(b.name)
@@ -79,7 +81,7 @@ def _record_dofs(system: RotorSystem) -> tuple[NDArray[np.intp], list[str]]:
     if system.spec.seal is not None:
         sd = system.seal_dofs()
         dofs += list(sd)
-        names += [f"seal.{n}" for n in ("xL", "yL", "thxL", "thyL", "xH", "yH", "thxH", "thyH")]
+        names += [f"seal.{n}" for n in SEAL_DOF_NAMES]
     return np.array(dofs, dtype=np.intp), names
 
 
@@ -190,7 +192,7 @@ def simulate(
     def phys(x: Array, dofs: NDArray[np.intp]) -> Array:
         return x[dofs] if T is None else rows(dofs) @ x
 
-    rec_dofs, rec_names = _record_dofs(system)
+    rec_dofs, rec_names = recorded_dofs(system)
     trans = np.concatenate([np.arange(0, n_phys, N_DOF_NODE), np.arange(1, n_phys, N_DOF_NODE)])
     seal = system.seal_dofs() if system.spec.seal is not None else None
     unb = [(u, system.dof(u.rotor, u.node, "x"), 0 if u.rotor == "LP" else 1)
