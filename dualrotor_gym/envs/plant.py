@@ -23,7 +23,7 @@ from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.excitation import Unbalance, unbalance_force
 from dualrotor_gym.model.harmonic import unbalance_steady_state
 from dualrotor_gym.model.reduction import ReducedModel
-from dualrotor_gym.model.seal import SealParams, _kernel_args, seal_linearisation, seal_load
+from dualrotor_gym.model.seal import SealParams, kernel_args, seal_linearisation, seal_load
 from dualrotor_gym.model.stability import growth_rate, seal_modes
 
 Array = NDArray[np.float64]
@@ -133,7 +133,7 @@ class SealPlant:
         self.params = params
         # writeable copies of the arrays: one compiled kernel signature, also after pickling
         self.seal_args = tuple(_f64(x) if isinstance(x, np.ndarray) else x
-                               for x in _kernel_args(self.w[0], self.w[1], params)[2:])
+                               for x in kernel_args(self.w[0], self.w[1], params)[2:])
 
     def linear_seal_model(self) -> RotorSystem | ReducedModel:
         """The model with the seal linearised about the centred state added."""

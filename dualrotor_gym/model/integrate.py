@@ -48,7 +48,7 @@ from dualrotor_gym.model.excitation import SpeedSchedule, Unbalance, unbalance_f
 from dualrotor_gym.model.reduction import ReducedModel
 from dualrotor_gym.model.results import SimulationResult
 from dualrotor_gym.model.seal import DOF_NAMES as SEAL_DOF_NAMES
-from dualrotor_gym.model.seal import SealForce, _kernel_args, seal_load
+from dualrotor_gym.model.seal import SealForce, kernel_args, seal_load
 
 Array = NDArray[np.float64]
 GAMMA, BETA = _ik.GAMMA, _ik.BETA
@@ -398,7 +398,7 @@ def _run_kernel(result: SimulationResult, T: Array | None, M: Array, K: Array, D
         Z = _f64(J_inv @ ts.T)
         TsZ = _f64(ts @ Z)
         # as seal.py passes them (read-only arrays): the seal kernels' compiled signature
-        seal_args = _kernel_args(w[0], w[1], seal_force.params)[2:]
+        seal_args = kernel_args(w[0], w[1], seal_force.params)[2:]
     else:
         seal_idx, seal_rows = np.zeros(0, dtype=np.int64), np.zeros((0, n))
         Z, TsZ = np.zeros((n, 8)), np.zeros((8, 8))

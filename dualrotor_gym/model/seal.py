@@ -239,7 +239,11 @@ def _as_state(name: str, value: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
-def _kernel_args(omega_lp: float, omega_hp: float, params: SealParams) -> tuple[Any, ...]:
+def kernel_args(omega_lp: float, omega_hp: float, params: SealParams) -> tuple[Any, ...]:
+    """The numba seal kernels' scalar and array arguments after ``q, qdot``, in order:
+    speeds (rad/s), ``k_s, z0, mu, r_s, eps_v``, face signs and offsets, the lateral-load
+    flag, Gauss-Legendre nodes and weights, ``n_uniform``. For callers that run the
+    kernels inside their own numba code (the integrator and the environments)."""
     if not isinstance(params, SealParams):
         raise ParameterError(f"params must be a SealParams, got {type(params).__name__}")
     w_l = check_finite("omega_lp (rad/s)", omega_lp)
@@ -278,7 +282,7 @@ def seal_load(
     """
     qa = _as_state("q", q)
     qda = _as_state("qdot", qdot)
-    args = _kernel_args(omega_lp, omega_hp, params)
+    args = kernel_args(omega_lp, omega_hp, params)
     out = np.empty(8)
     _load_kernel(qa, qda, *args, out)
     return out
@@ -311,7 +315,7 @@ def seal_jacobian(
     """
     qa = _as_state("q", q)
     qda = _as_state("qdot", qdot)
-    args = _kernel_args(omega_lp, omega_hp, params)
+    args = kernel_args(omega_lp, omega_hp, params)
     out = np.empty(8)
     k_s = np.empty((8, 8))
     c_s = np.empty((8, 8))
@@ -472,7 +476,7 @@ class SealForce:
         """
         qa = _as_state("q", q)
         qda = _as_state("qdot", v)
-        args = _kernel_args(lp_speed, hp_speed, self.params)
+        args = kernel_args(lp_speed, hp_speed, self.params)
         out = np.empty(8)
         k_s = np.empty((8, 8))
         c_s = np.empty((8, 8))
