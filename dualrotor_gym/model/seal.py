@@ -49,6 +49,7 @@ __all__ = [
     "SealFace",
     "SealForce",
     "SealParams",
+    "kernel_args",
     "seal_jacobian",
     "seal_linearisation",
     "seal_load",
