@@ -367,7 +367,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 "message": STATUS.get(code, "") if code != _ek.OK else "",
                 "clipped": clipped, "contact": contact,
                 "support_displacement_m": p.y.copy(), "actuator_force_n": p.f_act.copy(),
-                **self.episode, "seal": dict(self.episode["seal"])}
+                **{k: _copied(v) for k, v in self.episode.items()}}
 
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":
@@ -375,6 +375,15 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         from dualrotor_gym.envs.render import render_rgb
 
         return render_rgb(np.array(self._history), self.sensors, self.control_dt)
+
+
+def _copied(value: Any) -> Any:
+    """A copy of an ``info`` value that shares no array or dict with the env's state."""
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, dict):
+        return {k: _copied(v) for k, v in value.items()}
+    return value
 
 
 _PLANT_STATE = ("q", "v", "a", "theta", "g", "f_act", "u_cmd", "y", "yd", "ys", "z", "resid")

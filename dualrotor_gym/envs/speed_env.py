@@ -367,6 +367,4 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
         info["envelope_clipped"] = self._extra["envelope_clipped"]
         info["lp_speed_rpm"], info["hp_speed_rpm"] = _rpm(p.speed[0]), _rpm(p.speed[1])
         info["speed_rate"] = p.rate.copy()
-        info["band"] = {k: v.copy() if isinstance(v, np.ndarray) else v
-                        for k, v in self.episode.get("band", {}).items()}
         return info
