@@ -366,7 +366,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 "diverged": status == "diverged",
                 "message": STATUS.get(code, "") if code != _ek.OK else "",
                 "clipped": clipped, "contact": contact,
-                "support_displacement_m": p.y.copy(), "actuator_force_n": p.f_act.copy(),
+                "support_displacement_m": p.y.copy(),
+                "nonsync_residual_m": p.resid.copy(), "actuator_force_n": p.f_act.copy(),
                 **{k: _copied(v) for k, v in self.episode.items()}}
 
     def render(self) -> NDArray[np.uint8] | None:

@@ -272,6 +272,7 @@ class DualRotorSealVectorEnv(VectorEnv):
             "t": np.where(active, self._t, 0.0), "status": status, "rub": rub, "diverged": bad,
             "message": message, "clipped": np.where(active, clipped, 0).astype(np.int64),
             "contact": contact, "support_displacement_m": self._state["y"].copy(),
+            "nonsync_residual_m": self._state["resid"].copy(),
             "actuator_force_n": self._state["f_act"].copy(),
             "seal": {k: ep[k].copy() for k in _SEAL_KEYS},
             **{k: ep[k].copy() for k in _EPISODE_KEYS},
