@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from dualrotor_gym.envs.params import SPLITS, Value, check_value, sample
 from dualrotor_gym.envs.plant import CONTACT, STATUS, SealPlant
+from dualrotor_gym.envs.render import HumanRenderer, render_rgb
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.model import _env_kernels as _ek
 from dualrotor_gym.model.assembly import RotorSystem, assemble
@@ -125,15 +126,21 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         an error ~ rho^8 with rho = lateral / spin sliding speed (< 1e-2 below rub here).
     system : RotorSystem, optional
         Another rotor model (default: the shipped engine); it must mark a seal.
-    render_mode : None or "rgb_array"
-        An orbit and spectrum figure of the sensed supports (matplotlib, Agg).
+    render_mode : None, "rgb_array" or "human"
+        An orbit and spectrum figure of the sensed supports (matplotlib,
+        :mod:`dualrotor_gym.envs.render`): ``"rgb_array"``: ``render()`` returns it as an
+        (H, W, 3) uint8 image (Agg, off-screen); ``"human"``: a pyplot window, redrawn by
+        ``reset``, by ``step`` at most ``render_fps`` times per wall second and by every
+        ``render()`` (which returns None); ``close()`` closes it. Without an interactive
+        matplotlib backend (no display, ``MPLBACKEND=Agg``) ``"human"`` logs a warning
+        at construction and draws off-screen (see :mod:`dualrotor_gym.envs.render`).
 
     Version History
     ---------------
     v0: initial version.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}  # noqa: RUF012 (gym.Env's)
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 30}  # noqa: RUF012 (gym.Env's)
 
     def __init__(self, *, k_s: Value | None = None, mu: Value | None = None,
                  N0: Value = 50.0, split: str | None = None, unbalance_scale: Value = 1.0,
@@ -173,7 +180,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if model not in ("reduced", "full"):
             raise ParameterError(f"model must be 'reduced' or 'full', got {model!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ParameterError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+            raise ParameterError(f"render_mode must be None or one of "
+                                 f"{self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
         self.seal_n_uniform = int(seal_n_uniform)
         sysm = assemble() if system is None else system
@@ -214,6 +222,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._history: list[NDArray[np.float64]] = []
         self.episode: dict[str, Any] = {}
         self._done = True
+        self._viewer: HumanRenderer | None = None
+        self._open_viewer()
 
     # ------------------------------------------------------------------ plumbing
     def _build_plant(self) -> None:
@@ -223,9 +233,16 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.plant.lag = 1.0 if self.actuator_tau == 0 else float(
             -np.expm1(-self.dt / self.actuator_tau))
 
+    def _open_viewer(self) -> None:
+        if self.render_mode == "human":
+            self._viewer = HumanRenderer(self.sensors, self.control_dt,
+                                         self.metadata["render_fps"], type(self).__name__)
+
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle everything but the derived matrices (rebuilt on loading)."""
+        """Pickle everything but the derived matrices (rebuilt on loading) and the window
+        (a new one opens on loading)."""
         state = self.__dict__.copy()
+        state.pop("_viewer")
         plant = state.pop("plant")
         state["_plant_state"] = {k: getattr(plant, k).copy() for k in _PLANT_STATE}
         state["_plant_episode"] = (plant.unbalance, getattr(plant, "params", None))
@@ -240,6 +257,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self.plant.set_seal(params)
         for k, val in saved.items():
             getattr(self.plant, k)[...] = val
+        self._viewer = None
+        self._open_viewer()
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -275,6 +294,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                         "perturbation_m": val["perturbation"], "growth_rate": sigma,
                         "growth_frequency_hz": f_hz}
         info = self._info(0, "ok", p.contact())
+        if self._viewer is not None:
+            self._viewer.update(self._history, force=True)
         return self._observe(), info
 
     def _perturbation(self, amp: float, rng: np.random.Generator
@@ -335,6 +356,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._done = terminated
         info = self._info(clipped, status, contact, code)
         info["reward_terms"] = {"nonsync": ns, "total": tot, "effort": eff}
+        if self._viewer is not None:
+            self._viewer.update(self._history, force=terminated)
         return obs, ns + tot + eff, terminated, False, info
 
     def _observe(self) -> NDArray[np.float32]:
@@ -371,11 +394,20 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 **{k: _copied(v) for k, v in self.episode.items()}}
 
     def render(self) -> NDArray[np.uint8] | None:
+        """The figure as an image (``"rgb_array"``), or redraw the window (``"human"``:
+        returns None); None without a render mode."""
+        if self._viewer is not None:
+            self._viewer.update(self._history, force=True)
+            return None
         if self.render_mode != "rgb_array":
             return None
-        from dualrotor_gym.envs.render import render_rgb
-
         return render_rgb(np.array(self._history), self.sensors, self.control_dt)
+
+    def close(self) -> None:
+        """Close the ``"human"`` window, if one is open."""
+        if self._viewer is not None:
+            self._viewer.close()
+        super().close()
 
 
 def _copied(value: Any) -> Any:
