@@ -8,6 +8,8 @@ campbell  Campbell diagram along the operating speed ratio (PNG and/or ``--json`
 simulate  time response with seal and unbalance (``--json`` for the machine contract)
 waterfall steady-state spectra over a speed sweep along the speed ratio (PNG, ``--json``)
 stability linear seal stability over a k_s x mu grid: growth rates and boundary
+evaluate  an agent (zero, velocity, lqr, lqg, ppo[:PATH]) on an env with the published
+          evaluation protocol (``agents.evaluate``; needs the repository's ``agents``)
 
 Speeds are given in rpm here (the user-facing unit); the model works in rad/s. Seal
 parameters not given as options come from the rotor file's ``[seal]`` table, else from
@@ -43,6 +45,13 @@ def _positive_int(text: str) -> int:
     v = int(text)
     if v < 1:
         raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
+    return v
+
+
+def _nonneg_int(text: str) -> int:
+    v = int(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
     return v
 
 
@@ -323,6 +332,38 @@ def cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    """``evaluate``: the protocol of :mod:`agents.evaluate` (imported here, lazily: this
+    package does not depend on the agents)."""
+    try:
+        from agents.evaluate import evaluate, format_table
+    except ImportError as exc:
+        print("dualrotor-gym: error: evaluate needs the repository's agents package "
+              f"(pip install -e . from the repository root): {exc}", file=sys.stderr)
+        return 2
+    env_kwargs = None
+    if args.env_kwargs is not None:
+        try:
+            env_kwargs = json.loads(args.env_kwargs)
+        except json.JSONDecodeError as exc:
+            raise ParameterError(f"--env-kwargs must be a JSON object: {exc}") from exc
+        if not isinstance(env_kwargs, dict):
+            raise ParameterError(f"--env-kwargs must be a JSON object, got {args.env_kwargs}")
+    try:
+        res = evaluate(args.env, args.agent, args.episodes, seed=args.seed, split=args.split,
+                       env_kwargs=env_kwargs, progress=not args.json,
+                       max_episode_steps=args.max_episode_steps)
+    except ImportError as exc:
+        print(f"dualrotor-gym: error: agent {args.agent!r} is not available: {exc}",
+              file=sys.stderr)
+        return 2
+    except ValueError as exc:  # bad options, unknown agent, kwargs the env rejects
+        print(f"dualrotor-gym: error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(res, indent=1) if args.json else format_table(res))
+    return 0
+
+
 def _add_seal_options(p: argparse.ArgumentParser, *, k_s: bool = True, mu: bool = True
                       ) -> None:
     src = "default: the rotor file's [seal] value, else"
@@ -437,6 +478,20 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", help="PNG file of the map")
     b.add_argument("--json", action="store_true", help="print the grid and boundary as JSON")
     b.set_defaults(func=cmd_stability)
+
+    e = sub.add_parser("evaluate", help="evaluate an agent with the published protocol")
+    e.add_argument("--env", default="DualRotorSeal-v0", help="environment id")
+    e.add_argument("--agent", default="zero",
+                   help="zero, velocity, lqr, lqg, ppo or ppo:PATH (default: zero)")
+    e.add_argument("--episodes", type=_positive_int, default=20)
+    e.add_argument("--seed", type=_nonneg_int, default=0,
+                   help="protocol seed: episode seeds SeedSequence(seed).generate_state(N)")
+    e.add_argument("--split", choices=("train", "test"), help="parameter split of the env")
+    e.add_argument("--env-kwargs", help='env arguments as a JSON object, e.g. \'{"mu": 0.4}\'')
+    e.add_argument("--max-episode-steps", type=_positive_int,
+                   help="time limit, steps (default: the registration's)")
+    e.add_argument("--json", action="store_true", help="print the JSON contract")
+    e.set_defaults(func=cmd_evaluate)
     return p
 
 

@@ -1,0 +1,416 @@
+"""The evaluation protocol: fixed episode seeds, per-episode metrics, robust aggregates.
+
+:func:`evaluate` runs one agent on one environment over a fixed, published list of episode
+seeds and returns a JSON-ready dict (the contract of ``dualrotor-gym evaluate --json``)::
+
+    {"env": ID, "agent": SPEC, "episodes": N,
+     "metrics": {"return": {"mean", "std", "iqm", "ci95": [lo, hi], "n"}, "rms_m": {...},
+                 "peak_m": {...}, "nonsync_rms_m": {...}, "effort": {...},
+                 "growth_rate": {...}},
+     "failure_rate": F, ...context (seeds, split, env kwargs, versions)...,
+     "per_episode": {metric: [N values], "failure": [...], "status": [...], ...}}
+
+Protocol (docs/evaluation.md)
+-----------------------------
+* Seeds: episode ``i`` is reset with ``seed_i = SeedSequence(seed).generate_state(N)[i]``
+  (:func:`episode_seeds`; a prefix of a longer list: the first 5 seeds of a 20-episode run
+  are those of a 5-episode run with the same ``seed``).
+* One env, ``gymnasium.make(env_id, split=..., **env_kwargs)`` (time limit from the
+  registration unless ``max_episode_steps`` is given), one agent
+  ``agents.make_agent(agent_spec, env)``; each episode ``env.reset(seed=seed_i)`` then
+  ``agent.predict(obs, state, episode_start=[first step], deterministic=True)`` until
+  terminated or truncated.
+* Per-episode metrics over the steps (the post-action ``info`` of each step; reset's initial
+  state is not scored): ``return`` (sum of rewards, -); ``rms_m`` (RMS over steps and sensor
+  channels of the true support displacement ``info["support_displacement_m"]``, m);
+  ``peak_m`` (largest radial amplitude ``hypot(x, y)`` of a sensed support, m);
+  ``nonsync_rms_m`` (RMS of ``info["nonsync_residual_m"]``, m); ``effort`` (RMS actuator
+  force over steps and channels, ``info["actuator_force_n"]``, N); ``growth_rate`` (1/s,
+  :func:`growth_rate`); ``failure`` (terminated by rub or divergence). A failed episode
+  keeps its metrics up to its end (non-finite rows of a diverged step are dropped).
+* Aggregates (:func:`aggregate`): mean, sample std (``ddof=1``), interquartile mean
+  (``scipy.stats.trim_mean(x, 0.25)``, rliable's IQM), and a 95% percentile bootstrap
+  confidence interval of the mean (2000 resamples, seeded by ``seed``); metrics that are not
+  finite in an episode (a growth rate of a too-short episode) are left out (``n`` counts the
+  episodes that enter). ``failure_rate`` is the fraction of failed episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+PROTOCOL = "dualrotor-eval-v1"
+METRICS = ("return", "rms_m", "peak_m", "nonsync_rms_m", "effort", "growth_rate")
+#: what each metric is, with its unit (the CLI's table and the docs use it)
+METRIC_UNITS = {"return": "-", "rms_m": "m", "peak_m": "m", "nonsync_rms_m": "m",
+                "effort": "N", "growth_rate": "1/s"}
+GROWTH_WINDOW_S = 0.05  # s: about 3 periods of the ~59 Hz self-excited fan mode
+GROWTH_MIN_WINDOWS = 4
+N_BOOT = 2000
+_RMS_FLOOR = 1e-30  # m: floor of a window's RMS before its logarithm (0 would give -inf)
+
+
+# ---------------------------------------------------------------------- seeds
+def episode_seeds(seed: int, episodes: int) -> list[int]:
+    """The published evaluation seeds: ``SeedSequence(seed).generate_state(episodes)``.
+
+    Parameters
+    ----------
+    seed : int
+        Protocol seed, >= 0.
+    episodes : int
+        Number of episodes, >= 1.
+
+    Returns
+    -------
+    list of int
+        One ``reset`` seed per episode (uint32 values); a prefix of the list for any larger
+        ``episodes``.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) \
+            or episodes < 1:
+        raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
+    return [int(s) for s in np.random.SeedSequence(int(seed)).generate_state(int(episodes))]
+
+
+# ---------------------------------------------------------------------- one episode
+@dataclass(frozen=True)
+class EpisodeTrace:
+    """What one episode recorded, one row per step (SI units).
+
+    Attributes
+    ----------
+    seed : int
+        The episode's ``reset`` seed.
+    t : ndarray (n,)
+        Time at the end of each step, s.
+    reward : ndarray (n,)
+    displacement : ndarray (n, c)
+        True support displacements ``x, y`` per sensed support, m.
+    residual : ndarray (n, c)
+        Non-synchronous residual per channel, m.
+    force : ndarray (n, a)
+        Applied actuator forces, N.
+    terminated, truncated : bool
+    status : str
+        The last step's ``info["status"]`` ("ok", "rub", "diverged").
+    episode_info : dict
+        Episode-constant ``info`` entries of the reset (true seal, linear growth rate...).
+    """
+
+    seed: int
+    t: Array
+    reward: Array
+    displacement: Array
+    residual: Array
+    force: Array
+    terminated: bool
+    truncated: bool
+    status: str
+    episode_info: dict[str, Any] = field(default_factory=dict)
+
+
+_EPISODE_KEYS = ("seal", "growth_rate", "growth_frequency_hz", "unbalance_scale")
+
+
+def rollout(env: Any, agent: Any, seed: int, deterministic: bool = True) -> EpisodeTrace:
+    """Run one episode of ``agent`` on ``env`` from ``env.reset(seed=seed)``.
+
+    ``agent.predict(obs, state, episode_start=[first], deterministic)`` is called at each
+    step, SB3-style (the returned state is passed back). The env must end its episodes
+    (termination or a time limit).
+    """
+    obs, info0 = env.reset(seed=int(seed))
+    state: Any = None
+    rows: dict[str, list[Any]] = {"t": [], "r": [], "x": [], "e": [], "f": []}
+    first, term, trunc, info = True, False, False, info0
+    while not (term or trunc):
+        action, state = agent.predict(obs, state=state, episode_start=np.array([first]),
+                                      deterministic=deterministic)
+        first = False
+        obs, reward, term, trunc, info = env.step(action)
+        rows["t"].append(float(info["t"]))
+        rows["r"].append(float(reward))
+        rows["x"].append(info["support_displacement_m"])
+        rows["e"].append(info["nonsync_residual_m"])
+        rows["f"].append(info["actuator_force_n"])
+    return EpisodeTrace(
+        seed=int(seed), t=np.array(rows["t"]), reward=np.array(rows["r"]),
+        displacement=np.array(rows["x"], dtype=np.float64),
+        residual=np.array(rows["e"], dtype=np.float64),
+        force=np.array(rows["f"], dtype=np.float64), terminated=bool(term),
+        truncated=bool(trunc), status=str(info.get("status", "ok")),
+        episode_info={k: info0[k] for k in _EPISODE_KEYS if k in info0})
+
+
+# ---------------------------------------------------------------------- metrics
+def growth_rate(t: ArrayLike, residual: ArrayLike, window_s: float = GROWTH_WINDOW_S
+                ) -> float:
+    """Final growth rate of the self-excited vibration, 1/s (negative: decaying).
+
+    Definition: the last half of the record (the last ``n - n // 2`` samples) is cut into
+    ``m`` non-overlapping windows of ``k`` samples, aligned to the record's end, with ``k``
+    the samples in ``window_s`` (default 0.05 s, ~3 periods of the 59 Hz mode), or fewer so
+    that ``m >= 4``. Each window's RMS over its samples and channels is ``R_j``, its mean
+    time ``t_j``; the rate is the least-squares slope of ``ln(max(R_j, 1e-30 m))`` against
+    ``t_j``. For ``A exp(sigma t) sin(w t)`` it returns ``sigma`` up to the ripple of the
+    windowed ``sin^2`` (relative <= 1/(2 w W) per window).
+
+    Parameters
+    ----------
+    t : array_like (n,)
+        Sample times, s, increasing.
+    residual : array_like (n,) or (n, c)
+        Non-synchronous residual (any unit: the slope does not depend on it).
+    window_s : float
+        Window duration, s (> 0).
+
+    Returns
+    -------
+    float
+        The rate, 1/s; NaN when the last half has fewer than 8 finite samples (4 windows of
+        2).
+    """
+    tt = np.asarray(t, dtype=np.float64).reshape(-1)
+    e = np.asarray(residual, dtype=np.float64)
+    e = e.reshape(e.shape[0], -1) if e.ndim else e.reshape(1, 1)
+    if e.shape[0] != tt.size:
+        raise ValueError(f"t and residual need the same number of samples, got {tt.size} "
+                         f"and {e.shape[0]}")
+    if not (math.isfinite(window_s) and window_s > 0):
+        raise ValueError(f"window_s must be finite and > 0 s, got {window_s!r}")
+    ok = np.isfinite(tt) & np.all(np.isfinite(e), axis=1)
+    tt, e = tt[ok], e[ok]
+    half = tt.size - tt.size // 2
+    if half < 2 * GROWTH_MIN_WINDOWS:
+        return float("nan")
+    tt, e = tt[-half:], e[-half:]
+    dt = float(np.median(np.diff(tt)))
+    k = max(2, round(window_s / dt)) if dt > 0 else 2
+    k = min(k, half // GROWTH_MIN_WINDOWS)
+    m = half // k
+    tw = tt[tt.size - m * k:].reshape(m, k).mean(axis=1)
+    ew = e[e.shape[0] - m * k:].reshape(m, k * e.shape[1])
+    rms = np.sqrt(np.mean(ew * ew, axis=1))
+    slope = np.polyfit(tw, np.log(np.maximum(rms, _RMS_FLOOR)), 1)[0]
+    return float(slope)
+
+
+def _rms(a: Array) -> float:
+    return float(np.sqrt(np.mean(a * a))) if a.size else float("nan")
+
+
+def episode_metrics(trace: EpisodeTrace) -> dict[str, float]:
+    """The per-episode metrics of the protocol (module notes), SI units; ``failure`` is 1.0
+    for an episode terminated by rub or divergence, else 0.0."""
+    x = trace.displacement
+    fin = x[np.all(np.isfinite(x), axis=1)]
+    radial = np.hypot(fin[:, 0::2], fin[:, 1::2]) if fin.size else np.zeros((0, 1))
+    e = trace.residual
+    e_fin = e[np.all(np.isfinite(e), axis=1)]
+    return {"return": float(np.sum(trace.reward)), "rms_m": _rms(fin),
+            "peak_m": float(radial.max()) if radial.size else float("nan"),
+            "nonsync_rms_m": _rms(e_fin), "effort": _rms(trace.force),
+            "growth_rate": growth_rate(trace.t, e),
+            "failure": float(trace.terminated and trace.status in ("rub", "diverged"))}
+
+
+# ---------------------------------------------------------------------- aggregates
+def bootstrap_ci(x: ArrayLike, level: float = 0.95, n_boot: int = N_BOOT, seed: int = 0
+                 ) -> tuple[float, float]:
+    """Percentile bootstrap confidence interval of the MEAN of ``x``.
+
+    ``n_boot`` resamples of ``x`` with replacement (``np.random.default_rng(seed)``); the
+    interval is the ``(1 - level)/2`` and ``(1 + level)/2`` percentiles of their means.
+    One value gives ``(x, x)``.
+    """
+    a = np.asarray(x, dtype=np.float64).reshape(-1)
+    if a.size == 0:
+        raise ValueError("bootstrap_ci needs at least one value")
+    if not 0 < level < 1:
+        raise ValueError(f"level must be in (0, 1), got {level!r}")
+    if n_boot < 1:
+        raise ValueError(f"n_boot must be >= 1, got {n_boot!r}")
+    idx = np.random.default_rng(seed).integers(0, a.size, size=(n_boot, a.size))
+    means = a[idx].mean(axis=1)
+    lo, hi = np.percentile(means, [50 * (1 - level), 50 * (1 + level)])
+    return float(lo), float(hi)
+
+
+def aggregate(values: ArrayLike, seed: int = 0, n_boot: int = N_BOOT) -> dict[str, Any]:
+    """Mean, std (ddof=1), IQM (``trim_mean(x, 0.25)``) and 95% bootstrap CI of the mean
+    of the finite ``values``; ``n`` is their count. Undefined entries are None (std of one
+    value, everything of none)."""
+    from scipy.stats import trim_mean
+
+    a = np.asarray(values, dtype=np.float64).reshape(-1)
+    a = a[np.isfinite(a)]
+    if a.size == 0:
+        return {"mean": None, "std": None, "iqm": None, "ci95": [None, None], "n": 0}
+    lo, hi = bootstrap_ci(a, 0.95, n_boot, seed)
+    return {"mean": float(a.mean()), "std": float(a.std(ddof=1)) if a.size > 1 else None,
+            "iqm": float(trim_mean(a, 0.25)), "ci95": [lo, hi], "n": int(a.size)}
+
+
+# ---------------------------------------------------------------------- the protocol
+def _make_env(env_id: str, split: str | None, env_kwargs: Mapping[str, Any] | None,
+              max_episode_steps: int | None) -> tuple[Any, dict[str, Any]]:
+    import gymnasium as gym
+
+    import dualrotor_gym  # noqa: F401  (registers the environments)
+    from dualrotor_gym.envs.params import SPLITS
+
+    if env_kwargs is None:
+        kw: dict[str, Any] = {}
+    elif isinstance(env_kwargs, Mapping) and all(isinstance(k, str) for k in env_kwargs):
+        kw = dict(env_kwargs)
+    else:
+        raise ValueError(f"env_kwargs must be a JSON object (a mapping of argument names), "
+                         f"got {env_kwargs!r}")
+    if split is not None:
+        if split not in SPLITS:
+            raise ValueError(f"split must be one of {sorted(SPLITS)} or None, got {split!r}")
+        if "split" in kw and kw["split"] != split:
+            raise ValueError(f"split {split!r} conflicts with env_kwargs['split'] = "
+                             f"{kw['split']!r}")
+        kw["split"] = split
+    if max_episode_steps is not None and (isinstance(max_episode_steps, bool)
+                                          or int(max_episode_steps) < 1):
+        raise ValueError(f"max_episode_steps must be an integer >= 1, got "
+                         f"{max_episode_steps!r}")
+    if env_id not in gym.registry:
+        raise ValueError(f"unknown environment {env_id!r}; registered seal environments: "
+                         + ", ".join(k for k in gym.registry if k.startswith("DualRotor")))
+    limit = max_episode_steps or gym.registry[env_id].max_episode_steps
+    if limit is None:
+        raise ValueError(f"{env_id} has no time limit: give max_episode_steps")
+    try:
+        env = gym.make(env_id, max_episode_steps=int(limit), **kw)
+    except TypeError as exc:  # an unknown keyword: the env's constructor says which
+        raise ValueError(f"env_kwargs rejected by {env_id}: {exc}") from exc
+    return env, kw
+
+
+def _jsonable(v: Any) -> Any:
+    """Floats with NaN/inf as None, numpy scalars and arrays as Python values."""
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    return v
+
+
+def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
+             split: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
+             progress: bool = True, max_episode_steps: int | None = None,
+             agent_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Evaluate an agent with the published protocol (module notes, docs/evaluation.md).
+
+    Parameters
+    ----------
+    env_id : str
+        A registered environment (``"DualRotorSeal-v0"``, ``"DualRotorSealSpeed-v0"``).
+    agent_spec : str
+        ``"zero"``, ``"velocity"``, ``"lqr"``, ``"lqg"``, ``"ppo"`` or ``"ppo:PATH"``
+        (:func:`agents.make_agent`).
+    episodes : int
+        Number of episodes, >= 1.
+    seed : int
+        Protocol seed, >= 0 (episode seeds: :func:`episode_seeds`; also the bootstrap's).
+    split : {"train", "test"}, optional
+        The env's parameter split.
+    env_kwargs : mapping, optional
+        Further keyword arguments of the env (a JSON object on the CLI); the env rejects
+        unknown ones.
+    progress : bool
+        tqdm progress bar over the episodes (stderr).
+    max_episode_steps : int, optional
+        Time limit, steps (default: the registration's, 2000 = 1 s for DualRotorSeal-v0).
+    agent_kwargs : mapping, optional
+        Keyword arguments of the agent's constructor.
+
+    Returns
+    -------
+    dict
+        The JSON contract (module notes); every float finite or None.
+
+    Raises
+    ------
+    ValueError
+        Bad ``episodes``, ``seed``, ``split``, ``env_kwargs``, ``max_episode_steps``, an
+        unknown env or agent.
+    ImportError
+        The agent's module (or its dependencies) is not available.
+    """
+    from tqdm.auto import tqdm
+
+    import dualrotor_gym
+    from agents import make_agent
+
+    seeds = episode_seeds(seed, episodes)
+    env, kw = _make_env(env_id, split, env_kwargs, max_episode_steps)
+    try:
+        agent = make_agent(agent_spec, env, **dict(agent_kwargs or {}))
+        per: dict[str, list[Any]] = {k: [] for k in (*METRICS, "failure")}
+        extra: dict[str, list[Any]] = {"status": [], "steps": [], "seal": [],
+                                       "linear_growth_rate": []}
+        for s in tqdm(seeds, desc=f"evaluate {agent_spec}", unit="ep", disable=not progress):
+            tr = rollout(env, agent, s, deterministic=True)
+            for k, v in episode_metrics(tr).items():
+                per[k].append(v)
+            extra["status"].append(tr.status)
+            extra["steps"].append(int(tr.t.size))
+            extra["seal"].append(tr.episode_info.get("seal"))
+            extra["linear_growth_rate"].append(tr.episode_info.get("growth_rate"))
+        limit = env.spec.max_episode_steps if env.spec is not None else max_episode_steps
+    finally:
+        env.close()
+    per["failure"] = [bool(f) for f in per["failure"]]
+    doc = {"env": env_id, "agent": agent_spec, "episodes": int(episodes),
+           "metrics": {k: aggregate(per[k], seed=seed) for k in METRICS},
+           "failure_rate": float(np.mean(per["failure"])),
+           "seed": int(seed), "split": kw.get("split"), "env_kwargs": kw,
+           "max_episode_steps": limit, "deterministic": True,
+           "agent_name": getattr(agent, "name", type(agent).__name__),
+           "episode_seeds": seeds, "protocol": PROTOCOL,
+           "version": dualrotor_gym.__version__,
+           "units": dict(METRIC_UNITS),
+           "per_episode": {**per, **extra}}
+    out: dict[str, Any] = _jsonable(doc)
+    return out
+
+
+# ---------------------------------------------------------------------- text report
+def format_table(result: Mapping[str, Any]) -> str:
+    """A readable table of an :func:`evaluate` result (what the CLI prints)."""
+    def num(v: Any) -> str:
+        return "-" if v is None else f"{v:.4g}"
+
+    head = (f"{result['env']}  agent {result['agent']}  split {result['split'] or '-'}  "
+            f"{result['episodes']} episodes, seed {result['seed']}")
+    lines = [head, f"{'metric':<16}{'unit':>5}{'mean':>12}{'std':>12}{'IQM':>12}"
+             f"{'95% CI of mean':>26}"]
+    for name in METRICS:
+        m = result["metrics"][name]
+        ci = f"[{num(m['ci95'][0])}, {num(m['ci95'][1])}]"
+        lines.append(f"{name:<16}{METRIC_UNITS[name]:>5}{num(m['mean']):>12}"
+                     f"{num(m['std']):>12}{num(m['iqm']):>12}{ci:>26}")
+    lines.append(f"failure rate (rub or divergence): {result['failure_rate']:.3g}")
+    return "\n".join(lines)
+
