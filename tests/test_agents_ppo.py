@@ -1,0 +1,166 @@
+"""PPO: tiny smoke training, determinism, checkpoints and resume, save/load, shipped policy."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import dualrotor_gym  # noqa: F401  (registers the envs)
+from agents import make_agent
+from agents.ppo import CONFIG_FILE, MODEL_FILE, SHIPPED_POLICY, VECNORM_FILE, PPOAgent
+from agents.train_ppo import CHECKPOINT_DIR, PPOConfig, latest_checkpoint, main, train
+
+# a tiny run: 2 envs x 64 steps per rollout, 4 rollouts = 512 env steps, a checkpoint each
+# 256 steps; few modes keep the env's reset and step cheap
+ENV_KWARGS: dict[str, Any] = {"k_s": 5e7, "mu": 0.3, "n_modes": 12, "observe_velocity": True}
+TINY = PPOConfig(env_kwargs=ENV_KWARGS, total_timesteps=512, seed=3, n_envs=2, n_steps=64,
+                 batch_size=64, n_epochs=2, net_arch=(16, 16), checkpoint_every=256)
+
+
+def _params(model: object) -> list[torch.Tensor]:
+    return [p.detach().clone() for p in model.policy.parameters()]  # type: ignore[attr-defined]
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[torch.Tensor]]:
+    out = tmp_path_factory.mktemp("ppo") / "run"
+    model = train(TINY, out, progress=False)
+    model.get_env().close()  # type: ignore[union-attr]
+    return out, _params(model)
+
+
+def _obs_batch(kwargs: dict[str, Any], n: int = 5) -> np.ndarray:
+    env = gym.make("DualRotorSeal-v0", **kwargs)
+    obs, _ = env.reset(seed=11)
+    out = [obs]
+    for _ in range(n - 1):
+        obs, *_ = env.step(env.action_space.sample() * 0.01)
+        out.append(obs)
+    env.close()
+    return np.array(out)
+
+
+def test_smoke_training_writes_the_policy_files(tiny_run: tuple[Path, list[torch.Tensor]]
+                                                ) -> None:
+    out, _ = tiny_run
+    for f in (MODEL_FILE, VECNORM_FILE, CONFIG_FILE, "train_log.csv"):
+        assert (out / f).is_file(), f
+    cfg = json.loads((out / CONFIG_FILE).read_text())
+    assert cfg["env_kwargs"] == ENV_KWARGS and cfg["seed"] == 3
+    assert cfg["result"]["num_timesteps"] == 512
+    assert PPOConfig.from_json(cfg) == TINY
+    ck = latest_checkpoint(out)
+    assert ck is not None and json.loads((ck / "state.json").read_text())["num_timesteps"] == 512
+    steps = sorted(int(p.name.split("_")[1]) for p in (out / CHECKPOINT_DIR).iterdir())
+    assert steps == [256, 512]
+    rows = (out / "train_log.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4  # header + one row per rollout
+
+
+def test_seeded_training_is_deterministic(tiny_run: tuple[Path, list[torch.Tensor]],
+                                          tmp_path: Path) -> None:
+    _, first = tiny_run
+    model = train(TINY, tmp_path / "again", progress=False)
+    model.get_env().close()  # type: ignore[union-attr]
+    again = _params(model)
+    # exact equality: same seed, CPU, one torch thread
+    assert all(torch.equal(a, b) for a, b in zip(first, again, strict=True))
+
+
+def test_resume_continues_the_step_count(tiny_run: tuple[Path, list[torch.Tensor]],
+                                         tmp_path: Path) -> None:
+    src, _ = tiny_run
+    run = tmp_path / "run"
+    shutil.copytree(src, run)
+    shutil.rmtree(run / CHECKPOINT_DIR / "step_0000000512")  # "interrupted" after 256 steps
+    model = train(None, run, resume=True, total_timesteps=768, progress=False)
+    model.get_env().close()  # type: ignore[union-attr]
+    assert model.num_timesteps == 768
+    cfg = json.loads((run / CONFIG_FILE).read_text())
+    assert cfg["result"]["num_timesteps"] == 768 and cfg["total_timesteps"] == 768
+    assert cfg["n_steps"] == TINY.n_steps  # the run's own config, not the defaults
+    steps = sorted(int(p.name.split("_")[1]) for p in (run / CHECKPOINT_DIR).iterdir())
+    assert steps == [256, 512, 768]  # resumed at 256, then 4 rollouts of 128 steps
+
+
+def test_resume_without_checkpoint_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="nothing to resume"):
+        train(None, tmp_path, resume=True, progress=False)
+    assert main(["--out", str(tmp_path), "--resume", "--no-progress"]) == 2
+
+
+def test_save_load_round_trip_gives_the_same_actions(
+        tiny_run: tuple[Path, list[torch.Tensor]], tmp_path: Path) -> None:
+    out, _ = tiny_run
+    env = gym.make("DualRotorSeal-v0", **ENV_KWARGS)
+    agent = PPOAgent.load(out, env=env)
+    obs = _obs_batch(ENV_KWARGS)
+    a1, state = agent.predict(obs, deterministic=True)
+    assert state is None and a1.shape == (5, 4) and a1.dtype == np.float32
+    assert np.all(np.abs(a1) <= TINY.action_scale)
+    agent.save(tmp_path / "copy")
+    a2, _ = PPOAgent.load(tmp_path / "copy", env=env).predict(obs, deterministic=True)
+    np.testing.assert_array_equal(a1, a2)
+    # the agent normalises with the frozen statistics, as the SB3 model saw them in training
+    x = agent.obs_norm.normalize_obs(obs.astype(np.float32))
+    direct, _ = agent.model.predict(x, deterministic=True)
+    np.testing.assert_array_equal(
+        a1, (direct.astype(np.float64) * TINY.action_scale).astype(np.float32))
+    before = agent.obs_norm.obs_rms.mean.copy()
+    agent.predict(obs * 3.0, deterministic=True)
+    np.testing.assert_array_equal(agent.obs_norm.obs_rms.mean, before)
+    env.close()
+
+
+def test_mismatched_spaces_and_missing_paths_are_clear_errors(
+        tiny_run: tuple[Path, list[torch.Tensor]], tmp_path: Path) -> None:
+    out, _ = tiny_run
+    no_vel = gym.make("DualRotorSeal-v0", **{**ENV_KWARGS, "observe_velocity": False})
+    with pytest.raises(ValueError, match=r"observation space .* does not match"):
+        PPOAgent.load(out, env=no_vel)
+    one_act = gym.make("DualRotorSeal-v0", **{**ENV_KWARGS, "actuators": ("2#",)})
+    with pytest.raises(ValueError, match=r"action space .* does not match"):
+        PPOAgent.load(out, env=one_act)
+    with pytest.raises(FileNotFoundError, match="no PPO policy directory"):
+        PPOAgent.load(tmp_path / "nowhere")
+    (tmp_path / "partial").mkdir()
+    shutil.copy(out / MODEL_FILE, tmp_path / "partial")
+    with pytest.raises(FileNotFoundError, match=r"lacks vecnormalize\.pkl, config\.json"):
+        PPOAgent.load(tmp_path / "partial")
+
+
+def test_config_rejects_bad_values() -> None:
+    with pytest.raises(ValueError, match="gamma must be in"):
+        PPOConfig(gamma=1.5)
+    with pytest.raises(ValueError, match="n_envs must be an integer >= 1"):
+        PPOConfig(n_envs=0)
+    with pytest.raises(ValueError, match="action_scale must be in"):
+        PPOConfig(action_scale=0.0)
+
+
+def test_tensorboard_missing_is_a_clear_error(tmp_path: Path) -> None:
+    import importlib.util
+    if importlib.util.find_spec("tensorboard") is not None:
+        pytest.skip("tensorboard is installed")
+    with pytest.raises(RuntimeError, match="needs the tensorboard package"):
+        train(TINY, tmp_path, tensorboard=tmp_path / "tb", progress=False)
+
+
+def test_shipped_policy_acts_in_its_env() -> None:
+    cfg = json.loads((SHIPPED_POLICY / CONFIG_FILE).read_text())
+    env = gym.make(cfg["env_id"], **cfg["env_kwargs"])
+    agent = make_agent("ppo", env)
+    assert isinstance(agent, PPOAgent) and agent.env_kwargs == cfg["env_kwargs"]
+    obs, _ = env.reset(seed=0)
+    for _ in range(3):
+        action, _ = agent.predict(obs, deterministic=True)
+        assert env.action_space.contains(action)
+        obs, *_ = env.step(action)
+    env.close()
