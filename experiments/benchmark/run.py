@@ -1,0 +1,242 @@
+"""Benchmark of every controller with the published evaluation protocol: table and figure.
+
+Run from the repository root::
+
+    python experiments/benchmark/run.py            # shipped PPO policy, 20 episodes per cell
+    python experiments/benchmark/run.py --full     # + PPO trained here over 5 seeds
+    python experiments/benchmark/run.py --quick    # smoke run (2 short episodes, no figure)
+
+Every cell is :func:`agents.evaluate.evaluate` (docs/evaluation.md) of one agent on one case,
+``--episodes`` episodes from the protocol seed ``--seed``:
+
+- agents: ``zero`` (uncontrolled), ``velocity`` (velocity feedback), ``lqr`` (full-state
+  LQR: privileged, it reads the plant's true state), ``lqg`` (Kalman filter on the
+  observations + LQR), ``ppo`` (the shipped policy); with ``--full`` also PPO trained by
+  :func:`agents.train_ppo.train` with the shipped policy's config at ``--ppo-seeds`` seeds
+  (default 5; ``--ppo-steps`` overrides its training length), aggregated over the seeds;
+- cases: ``unstable`` (``DualRotorSeal-v0`` with its default seal, k_s 5e7 N/m, mu 0.3,
+  N0 50 N), ``train`` and ``test`` (``split="train"`` / ``"test"``: seal parameters drawn
+  per episode from the two disjoint ranges, dualrotor_gym/envs/params.py).
+
+All agents see the same env configuration (``--env-kwargs``; default: the shipped PPO
+policy's training kwargs without its split, i.e. the observation it was trained on), and,
+through the shared seeds, the same episodes (same seal draws and initial perturbations), so
+per-episode comparisons are paired. Agents that cannot be made (ImportError while a
+controller is missing, no shipped policy) are reported as missing, never a crash.
+
+Writes ``results.json`` (every evaluation document, wall times, set-up), ``results.md``
+(the tables) in ``--out`` (default: this folder; ``--quick``: a temporary folder) and the
+figure of :mod:`figure` under ``figures/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from threadpoolctl import threadpool_limits
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import markdown
+
+from agents.evaluate import aggregate, evaluate
+
+HERE = Path(__file__).resolve().parent
+ENV_ID = "DualRotorSeal-v0"
+CASES: dict[str, dict[str, Any]] = {"unstable": {}, "train": {"split": "train"},
+                                    "test": {"split": "test"}}
+AGENTS = ("zero", "velocity", "lqr", "lqg", "ppo")
+PRIVILEGED = {"lqr"}
+FALLBACK_ENV_KWARGS: dict[str, Any] = {"observe_velocity": True}
+
+
+def default_env_kwargs() -> tuple[dict[str, Any], str]:
+    """The shipped PPO policy's training env kwargs without ``split`` (and where they came
+    from), else :data:`FALLBACK_ENV_KWARGS`."""
+    try:
+        from agents.ppo import CONFIG_FILE, SHIPPED_POLICY
+    except ImportError as exc:
+        return dict(FALLBACK_ENV_KWARGS), f"fallback (agents.ppo: {exc})"
+    cfg = SHIPPED_POLICY / CONFIG_FILE
+    if not cfg.is_file():
+        return dict(FALLBACK_ENV_KWARGS), f"fallback (no {cfg.name} in {SHIPPED_POLICY.name})"
+    kw = dict(json.loads(cfg.read_text()).get("env_kwargs", {}))
+    kw.pop("split", None)
+    return kw, f"shipped PPO policy ({SHIPPED_POLICY.name}/{CONFIG_FILE})"
+
+
+def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Namespace
+         ) -> dict[str, Any]:
+    """One evaluation, as ``{"agent", "case", "ok", "wall_s", "result" | "error"}``."""
+    t0 = time.perf_counter()
+    kw = {**env_kwargs, **{k: v for k, v in CASES[case].items() if k != "split"}}
+    try:
+        res = evaluate(ENV_ID, agent, args.episodes, seed=args.seed,
+                       split=CASES[case].get("split"), env_kwargs=kw,
+                       progress=not args.no_progress,
+                       max_episode_steps=args.max_episode_steps)
+    except (ImportError, FileNotFoundError, ValueError) as exc:
+        # missing: a controller not implemented yet, or no shipped policy; a ValueError
+        # (e.g. a policy whose spaces differ from the env's) is an error of the set-up
+        return {"agent": agent, "case": case, "ok": False,
+                "missing": not isinstance(exc, ValueError),
+                "error": f"{type(exc).__name__}: {exc}",
+                "wall_s": round(time.perf_counter() - t0, 2)}
+    return {"agent": agent, "case": case, "ok": True, "result": res,
+            "wall_s": round(time.perf_counter() - t0, 2)}
+
+
+def train_ppo_seeds(args: argparse.Namespace, root: Path) -> tuple[list[Path], dict[str, Any]]:
+    """Train (or reuse, if already trained to the same length) PPO at seeds
+    ``0..ppo_seeds-1`` with the shipped policy's config; returns the run directories and
+    the training record (config, wall time per seed)."""
+    import dataclasses
+
+    from agents.ppo import CONFIG_FILE, MODEL_FILE, SHIPPED_POLICY
+    from agents.train_ppo import PPOConfig, train
+
+    shipped = SHIPPED_POLICY / CONFIG_FILE
+    base = (PPOConfig.from_json(json.loads(shipped.read_text())) if shipped.is_file()
+            else PPOConfig())
+    if args.ppo_steps is not None:
+        base = dataclasses.replace(base, total_timesteps=args.ppo_steps)
+    dirs, record = [], {"config": base.to_json(), "seeds": {}}
+    for s in range(args.ppo_seeds):
+        cfg = dataclasses.replace(base, seed=s)
+        d = root / f"seed_{s}"
+        done = d / CONFIG_FILE
+        if (d / MODEL_FILE).is_file() and done.is_file() and not args.retrain:
+            prev = json.loads(done.read_text())
+            if (PPOConfig.from_json(prev) == cfg
+                    and prev.get("result", {}).get("num_timesteps", 0) >= cfg.total_timesteps):
+                dirs.append(d)
+                record["seeds"][str(s)] = {"reused": True, **prev["result"]}
+                continue
+        t0 = time.perf_counter()
+        try:
+            model = train(cfg, d, progress=not args.no_progress)
+        except Exception as exc:  # recorded in the results: the other cells still run
+            record["seeds"][str(s)] = {"error": f"{type(exc).__name__}: {exc}"}
+            continue
+        venv = model.get_env()
+        if venv is not None:
+            venv.close()
+        dirs.append(d)
+        record["seeds"][str(s)] = {"reused": False,
+                                   "wall_s": round(time.perf_counter() - t0, 1)}
+    return dirs, record
+
+
+def seed_aggregate(cells: list[dict[str, Any]]) -> dict[str, Any]:
+    """Across training seeds: each metric's per-seed means aggregated (mean, std, IQM and
+    bootstrap CI over seeds), and the mean failure rate."""
+    docs = [c["result"] for c in cells if c["ok"]]
+    if not docs:
+        return {}
+    metrics = {k: aggregate([d["metrics"][k]["mean"] for d in docs
+                             if d["metrics"][k]["mean"] is not None])
+               for k in docs[0]["metrics"]}
+    return {"metrics": metrics, "failure_rate": sum(d["failure_rate"] for d in docs)
+            / len(docs), "n_seeds": len(docs),
+            "episodes": docs[0]["episodes"]}
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    t_all = time.perf_counter()
+    env_kwargs, source = default_env_kwargs()
+    if args.env_kwargs is not None:
+        env_kwargs, source = json.loads(args.env_kwargs), "--env-kwargs"
+    cells = [cell(a, c, env_kwargs, args) for c in CASES for a in AGENTS]
+    doc: dict[str, Any] = {
+        "env": ENV_ID, "episodes": args.episodes, "seed": args.seed,
+        "max_episode_steps": args.max_episode_steps, "env_kwargs": env_kwargs,
+        "env_kwargs_source": source, "cases": CASES, "agents": list(AGENTS),
+        "privileged": sorted(PRIVILEGED), "mode": "quick" if args.quick else (
+            "full" if args.full else "default"),
+        "machine": {"python": platform.python_version(), "platform": platform.platform(),
+                    "processor": platform.processor() or platform.machine()},
+        "cells": cells}
+    if args.full:
+        t0 = time.perf_counter()
+        try:
+            dirs, record = train_ppo_seeds(args, Path(args.ppo_dir))
+        except ImportError as exc:
+            doc["ppo_seeds"] = {"error": f"ImportError: {exc}"}
+        else:
+            per_case = {}
+            for c in CASES:
+                seed_cells = [cell(f"ppo:{d}", c, env_kwargs, args) for d in dirs]
+                per_case[c] = {"cells": seed_cells, "aggregate": seed_aggregate(seed_cells)}
+            doc["ppo_seeds"] = {"training": record, "cases": per_case,
+                                "wall_s": round(time.perf_counter() - t0, 1)}
+    if not args.no_figure:
+        from figure import make_figure
+
+        t0 = time.perf_counter()
+        path, missing, episodes = make_figure(env_kwargs, args.seed,
+                                              Path(args.out) / "figures", args.figure_seconds)
+        doc["figure"] = {"path": str(path.relative_to(Path(args.out))), "missing": missing,
+                         "seconds": args.figure_seconds, "episodes": episodes,
+                         "wall_s": round(time.perf_counter() - t0, 1)}
+    doc["wall_s"] = round(time.perf_counter() - t_all, 1)
+    return doc
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--episodes", type=int, default=20, help="episodes per cell (default 20)")
+    p.add_argument("--seed", type=int, default=0, help="protocol seed (default 0)")
+    p.add_argument("--max-episode-steps", type=int, default=None,
+                   help="time limit, steps (default: the registration's, 2000 = 1 s)")
+    p.add_argument("--env-kwargs", default=None,
+                   help="env kwargs of every cell, JSON (default: the shipped PPO's)")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke run: 2 episodes of 200 steps, no figure, output in a temp dir")
+    p.add_argument("--full", action="store_true", help="also train PPO at --ppo-seeds seeds")
+    p.add_argument("--ppo-seeds", type=int, default=5, help="training seeds (default 5)")
+    p.add_argument("--ppo-steps", type=int, default=None,
+                   help="training env steps per seed (default: the shipped policy's)")
+    p.add_argument("--ppo-dir", default=None,
+                   help="where the seeds' runs go (default: OUT/ppo_runs; reused if complete)")
+    p.add_argument("--retrain", action="store_true", help="retrain even complete runs")
+    p.add_argument("--no-figure", action="store_true")
+    p.add_argument("--figure-seconds", type=float, default=4.0,
+                   help="episode length of the figure, s (default 4)")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--out", default=None,
+                   help="output folder (default: this folder; --quick: a temporary one)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.quick:
+        args.episodes = min(args.episodes, 2)
+        args.max_episode_steps = args.max_episode_steps or 200
+        args.no_figure = True
+        args.ppo_seeds = min(args.ppo_seeds, 2)
+        args.ppo_steps = args.ppo_steps or 2048
+    if args.out is None:
+        args.out = (tempfile.mkdtemp(prefix="dualrotor_bench_") if args.quick else str(HERE))
+    if args.ppo_dir is None:
+        args.ppo_dir = str(Path(args.out) / "ppo_runs")
+    if args.episodes < 1 or args.ppo_seeds < 1:
+        raise SystemExit("--episodes and --ppo-seeds must be >= 1")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with threadpool_limits(1):  # one BLAS/OpenMP thread: timings comparable across agents
+        doc = run(args)
+    (out / "results.json").write_text(json.dumps(doc, indent=1) + "\n")
+    (out / "results.md").write_text(markdown(doc))
+    print(f"wrote {out / 'results.md'} and {out / 'results.json'} in {doc['wall_s']} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
