@@ -95,6 +95,8 @@ class SealPlant:
         self.Z = _f64(J_inv @ self.Ts.T)
         self.TsZ = _f64(self.Ts @ self.Z)
         self.Za = _f64(J_inv @ self.act_rows.T)
+        # the kernel's transposed layouts (see _env_kernels.env_substeps)
+        self.ZT, self.ZaT, self.TsT = _f64(self.Z.T), _f64(self.Za.T), _f64(self.Ts.T)
         self.divergence_limit = float(divergence_limit)
         self.newton_tol, self.max_newton = float(newton_tol), int(max_newton)
         n_s = len(sensor_dofs)
@@ -127,6 +129,14 @@ class SealPlant:
                                   dtype=np.int64)
         self.unb_rows_x = self.rows(ix) if ix.size else np.zeros((0, n))
         self.unb_rows_y = self.rows(ix + 1) if ix.size else np.zeros((0, n))
+        self.ZuxT, self.ZuyT = _f64(self.Zux.T), _f64(self.Zuy.T)
+
+    def kernel_matrices(self) -> tuple[Array, ...]:
+        """The matrices of :func:`~dualrotor_gym.model._env_kernels.env_step` that depend
+        only on the model, the speeds, the substep and the unbalance locations, in the
+        kernel's order: ``JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT``."""
+        return (self.JiM, self.JiD, self.ZuxT, self.ZuyT, self.ZaT, self.ZT, self.TsZ,
+                self.TsT)
 
     def set_seal(self, params: SealParams) -> None:
         """Seal parameters of the coming episode."""
@@ -209,8 +219,8 @@ class SealPlant:
     def advance(self) -> int:
         """One control step with the commanded forces ``self.u_cmd`` (N); a status code."""
         return int(_step_kernel(
-            self.JiM, self.JiD, self.Zux, self.Zuy, self.Za, self.Z, self.TsZ, self.Ts,
-            self.dt, self.w[0], self.w[1], self.q, self.v, self.a, self.theta, self.g,
+            *self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v, self.a,
+            self.theta, self.g,
             self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act, self.u_cmd,
             self.lag, *self.seal_args, self.newton_tol, self.max_newton, self.sens_rows,
             self.divergence_limit, self.y, self.yd, self.ys, self.z, self.mu_track,

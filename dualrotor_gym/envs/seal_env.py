@@ -339,12 +339,12 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         w_ns, w_tot, w_eff = self.weights
         eff = -w_eff * float(np.dot(a, a)) / a.size
         if code == _ek.OK:
-            st = p.stats
-            ns = -w_ns * float(st[0]) / REWARD_SCALE ** 2
-            tot = -w_tot * float(st[1]) / REWARD_SCALE ** 2
-            rub = bool(st[2] > self.rub_clearance)
+            ms_res, ms_y, amp, c_state = p.stats.tolist()
+            ns = -w_ns * ms_res / REWARD_SCALE ** 2
+            tot = -w_tot * ms_y / REWARD_SCALE ** 2
+            rub = amp > self.rub_clearance
             status = "rub" if rub else "ok"
-            contact = CONTACT[int(st[3])]
+            contact = CONTACT[int(c_state)]
             obs = self._observe()
             if self.render_mode is not None:
                 self._history.append(p.y.copy())
@@ -385,13 +385,18 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def _info(self, clipped: int, status: str, contact: str, code: int = _ek.OK
               ) -> dict[str, Any]:
         p = self.plant
-        return {"t": self.t, "status": status, "rub": status == "rub",
+        info = {"t": self.t, "status": status, "rub": status == "rub",
                 "diverged": status == "diverged",
                 "message": STATUS.get(code, "") if code != _ek.OK else "",
                 "clipped": clipped, "contact": contact,
                 "support_displacement_m": p.y.copy(),
-                "nonsync_residual_m": p.resid.copy(), "actuator_force_n": p.f_act.copy(),
-                **{k: _copied(v) for k, v in self.episode.items()}}
+                "nonsync_residual_m": p.resid.copy(), "actuator_force_n": p.f_act.copy()}
+        ep = self.episode
+        info.update(ep)  # then copies of the mutable entries, in place (same key order)
+        for k, v in ep.items():
+            if isinstance(v, _MUTABLE):
+                info[k] = _copied(v)
+        return info
 
     def render(self) -> NDArray[np.uint8] | None:
         """The figure as an image (``"rgb_array"``), or redraw the window (``"human"``:
@@ -410,12 +415,15 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         super().close()
 
 
+_MUTABLE = (dict, np.ndarray)  # the info values _copied copies (others are shared as they are)
+
+
 def _copied(value: Any) -> Any:
     """A copy of an ``info`` value that shares no array or dict with the env's state."""
     if isinstance(value, np.ndarray):
         return value.copy()
     if isinstance(value, dict):
-        return {k: _copied(v) for k, v in value.items()}
+        return {k: _copied(v) if isinstance(v, _MUTABLE) else v for k, v in value.items()}
     return value
 
 

@@ -200,8 +200,8 @@ class DualRotorSealVectorEnv(VectorEnv):
         p = t.plant
         assert self._seal is not None
         kernel = _batch_parallel if self.parallel else _batch
-        kernel(active, self._codes, p.JiM, p.JiD, p.Zux, p.Zuy, p.Za, p.Z, p.TsZ, p.Ts,
-               p.dt, p.w[0], p.w[1], st["q"], st["v"], st["a"], st["theta"], st["g"],
+        kernel(active, self._codes, *p.kernel_matrices(), p.dt, p.w[0], p.w[1], st["q"],
+               st["v"], st["a"], st["theta"], st["g"],
                p.n_sub, self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"], st["u_cmd"],
                p.lag, *self._seal, p.newton_tol, p.max_newton, p.sens_rows,
                p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"], p.mu_track,

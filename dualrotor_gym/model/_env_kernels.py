@@ -23,7 +23,14 @@ Newton's iterations cost one seal evaluation plus an 8x8 solve each. The seal's 
 evaluated at the starting guess only and kept over the substep's iterations (a chord
 method: it changes over one iteration by far less than the tolerance asks for, so the
 iterations converge about as fast as full Newton's, each with a load-only evaluation;
-typically 2 per substep).
+typically 2 per substep), and so is the LU factorisation of the 8x8 Newton matrix.
+
+Cost (default 60-mode reduced model, n = 78): per substep one seal Jacobian (~2.8 us) and
+one seal load (~1.2 us), two n x n BLAS products (~0.7 us each) and a few thin products.
+The thin products run over transposed, contiguous layouts (``ZT``, ``TsT``, ...; column
+order, so every sum is formed in the order of the plain row loops ``_gemv``: the same
+result bit for bit) and the 8x8 factorisation is shared by both iterations
+(:func:`lu_small`, also bit for bit ``_solve_small``'s arithmetic).
 
 All arrays are float64 C-contiguous and writeable (``rows`` are dense basis rows, also for
 the full model, where they are rows of the identity); scalars are float64, int64 or bool.
@@ -44,7 +51,6 @@ from dualrotor_gym.model._integrate_kernels import (
     NON_FINITE,
     OK,
     _all_finite,
-    _solve_small,
 )
 from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
 
@@ -64,8 +70,104 @@ def _gemv(A, x, out, add):
 
 
 @njit(cache=True)
+def _add_cols(AT, x, out):
+    """``out += A @ x`` with ``AT = A'`` (m, k): column by column, so the inner loop runs
+    along a contiguous row of ``AT`` (vectorised) while every ``out[i]`` receives its terms
+    in the order of ``_gemv`` with ``add``: the same result, bit for bit."""
+    for u in range(AT.shape[0]):
+        xu = x[u]
+        for i in range(AT.shape[1]):
+            out[i] += AT[u, i] * xu
+
+
+@njit(cache=True)
+def _seal_rows(TsT, x1, x2, out1, out2):
+    """``out1 = Ts @ x1`` and ``out2 = Ts @ x2`` for the 8 seal rows, ``TsT = Ts'`` (n, 8):
+    one pass over ``TsT`` with the 16 sums in registers, each summed in ``_gemv``'s order
+    (bit for bit its result)."""
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = 0.0
+    b0 = b1 = b2 = b3 = b4 = b5 = b6 = b7 = 0.0
+    for j in range(TsT.shape[0]):
+        u = x1[j]
+        w = x2[j]
+        a0 += TsT[j, 0] * u
+        a1 += TsT[j, 1] * u
+        a2 += TsT[j, 2] * u
+        a3 += TsT[j, 3] * u
+        a4 += TsT[j, 4] * u
+        a5 += TsT[j, 5] * u
+        a6 += TsT[j, 6] * u
+        a7 += TsT[j, 7] * u
+        b0 += TsT[j, 0] * w
+        b1 += TsT[j, 1] * w
+        b2 += TsT[j, 2] * w
+        b3 += TsT[j, 3] * w
+        b4 += TsT[j, 4] * w
+        b5 += TsT[j, 5] * w
+        b6 += TsT[j, 6] * w
+        b7 += TsT[j, 7] * w
+    out1[0], out1[1], out1[2], out1[3] = a0, a1, a2, a3
+    out1[4], out1[5], out1[6], out1[7] = a4, a5, a6, a7
+    out2[0], out2[1], out2[2], out2[3] = b0, b1, b2, b3
+    out2[4], out2[5], out2[6], out2[7] = b4, b5, b6, b7
+
+
+@njit(cache=True)
+def lu_small(A, piv):
+    """LU factorisation with partial pivoting of a small square ``A``, in place (unit lower
+    factor below the diagonal, upper factor on and above it; row ``k`` was swapped with row
+    ``piv[k]`` at step ``k``). With :func:`lu_solve_small` it performs exactly the
+    arithmetic of ``_integrate_kernels._solve_small`` on the right-hand side (the same
+    pivots, multipliers and order of operations: bit for bit its solution), while one
+    factorisation serves several right-hand sides."""
+    n = A.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                big = abs(A[i, k])
+                p = i
+        piv[k] = p
+        if p != k:
+            for j in range(n):
+                tmp = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = tmp
+        for i in range(k + 1, n):
+            m = A[i, k] / A[k, k]
+            A[i, k] = m
+            if m != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= m * A[k, j]
+
+
+@njit(cache=True)
+def lu_solve_small(LU, piv, b):
+    """Solve ``A x = b`` in place with the factors of :func:`lu_small` (b becomes x)."""
+    n = LU.shape[0]
+    for k in range(n):  # the row swaps, in order, then the unit lower solve
+        p = piv[k]
+        if p != k:
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+    for k in range(n):
+        bk = b[k]
+        for i in range(k + 1, n):
+            m = LU[i, k]
+            if m != 0.0:
+                b[i] -= m * bk
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= LU[k, j] * b[j]
+        b[k] = s / LU[k, k]
+
+
+@njit(cache=True)
 def env_substeps(
-    JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
     q, v, a, theta, g, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
@@ -79,12 +181,14 @@ def env_substeps(
     ----------
     JiM, JiD : (n, n)
         ``J^-1 M`` and ``J^-1 D``, ``J = 4/h^2 M + 2/h D + K``, ``D = C + wL G_LP + wH G_HP``.
-    Zux, Zuy : (n, n_unb)
-        ``J^-1`` times the transposed basis rows of the unbalance x and y DOFs.
-    Za : (n, n_act)
-        ``J^-1`` times the transposed basis rows of the actuated DOFs.
-    Z, TsZ, Ts : (n, 8), (8, 8), (8, n)
-        ``J^-1 Ts'``, ``Ts J^-1 Ts'`` and the seal DOFs' basis rows ``Ts``.
+    ZuxT, ZuyT : (n_unb, n)
+        Transposes of ``J^-1`` times the transposed basis rows of the unbalance x and y
+        DOFs (``(J^-1 Ux')'``).
+    ZaT : (n_act, n)
+        Transpose of ``J^-1`` times the transposed basis rows of the actuated DOFs.
+    ZT, TsZ, TsT : (8, n), (8, 8), (n, 8)
+        ``(J^-1 Ts')'``, ``Ts J^-1 Ts'`` and ``Ts'``, with ``Ts`` the seal DOFs' basis rows.
+        (Transposed layouts: the products run along contiguous rows.)
     h, w_lp, w_hp : float
         Substep (s) and rotor speeds (rad/s).
     q, v, a : (n,)
@@ -141,8 +245,8 @@ def env_substeps(
     k_nl = np.empty((8, 8))
     c_nl = np.empty((8, 8))
     J_nl = np.empty((8, 8))
-    S = np.empty((8, 8))
     S0 = np.empty((8, 8))
+    piv = np.empty(8, dtype=np.int64)
     res = np.empty(8)
     for _ in range(n_sub):
         for k in range(2):
@@ -162,13 +266,10 @@ def env_substeps(
         np.dot(JiD, beta, tmp)
         for j in range(n):
             q_lin[j] -= tmp[j]
-        if n_unb > 0:
-            _gemv(Zux, fx, q_lin, True)
-            _gemv(Zuy, fy, q_lin, True)
-        if n_act > 0:
-            _gemv(Za, f_act, q_lin, True)
-        _gemv(Ts, q_lin, ys, False)
-        _gemv(Ts, beta, sb, False)
+        _add_cols(ZuxT, fx, q_lin)
+        _add_cols(ZuyT, fy, q_lin)
+        _add_cols(ZaT, f_act, q_lin)
+        _seal_rows(TsT, q_lin, beta, ys, sb)
         for i in range(8):  # starting guess: the load extrapolated linearly in time
             gg = g[0, i]
             g[0, i] = 2.0 * gg - g[1, i]
@@ -190,10 +291,12 @@ def env_substeps(
                         J_nl[i, j] = k_nl[i, j] + c1 * c_nl[i, j]
                 for i in range(8):
                     for j in range(8):
-                        acc_s = 1.0 if i == j else 0.0
-                        for u in range(8):
-                            acc_s += TsZ[i, u] * J_nl[u, j]
-                        S0[i, j] = acc_s
+                        S0[i, j] = 1.0 if i == j else 0.0
+                    for u in range(8):
+                        t = TsZ[i, u]
+                        for j in range(8):
+                            S0[i, j] += t * J_nl[u, j]
+                lu_small(S0, piv)
             else:
                 seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
                                  face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
@@ -203,9 +306,7 @@ def env_substeps(
                 for j in range(8):
                     acc -= TsZ[i, j] * fnl[j]
                 res[i] = -acc
-                for j in range(8):
-                    S[i, j] = S0[i, j]
-            _solve_small(S, res)  # res: the increment dy
+            lu_solve_small(S0, piv, res)  # res: the increment dy
             dy_max = 0.0
             y_max = 0.0
             for i in range(8):
@@ -223,7 +324,7 @@ def env_substeps(
             if dy_max <= newton_tol * max(y_max, 1e-12):
                 converged = True
                 break
-        _gemv(Z, g[0], q_lin, True)
+        _add_cols(ZT, g[0], q_lin)
         for j in range(n):
             q[j] = q_lin[j]
             a[j] = c0 * q[j] - alpha[j]
@@ -291,7 +392,7 @@ def contact_state(y, z0, r_s, face_sign, face_offset):
 
 @njit(cache=True)
 def env_step(
-    JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
     q, v, a, theta, g, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
@@ -307,7 +408,7 @@ def env_step(
     channel pairs (m), and the seal's :func:`contact_state`.
     """
     code = env_substeps(
-        JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp, q, v, a, theta, g, n_sub,
+        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, n_sub,
         unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
         k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
         newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, info)

@@ -83,11 +83,12 @@ def speed_env_step(
         Ji = np.linalg.inv(J)
         JiM = Ji @ M
         JiD = Ji @ D
-        Zux = Ji @ UxT
-        Zuy = Ji @ UyT
-        Za = Ji @ AT
+        ZuxT = np.ascontiguousarray((Ji @ UxT).T)
+        ZuyT = np.ascontiguousarray((Ji @ UyT).T)
+        ZaT = np.ascontiguousarray((Ji @ AT).T)
         Z = Ji @ TsT
         TsZ = Ts @ Z
+        ZT = np.ascontiguousarray(Z.T)
         for i in range(n_unb):
             k = unb_rotor[i]
             wk = w_lp if k == 0 else w_hp
@@ -98,14 +99,14 @@ def speed_env_step(
         theta[1] += 0.5 * h * (w[1] - w_hp)
         if step == n_sub - 1:
             code = env_step(
-                JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp, q, v, a, theta, g, 1,
+                JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, 1,
                 mag_eff, phase_eff, unb_rotor, f_act, u_cmd, lag,
                 k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
                 n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y,
                 out_yd, out_seal, z, mu_track, out_res, stats, info)
         else:
             code = env_substeps(
-                JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp, q, v, a, theta, g, 1,
+                JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, 1,
                 mag_eff, phase_eff, unb_rotor, f_act, u_cmd, lag,
                 k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
                 n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y,

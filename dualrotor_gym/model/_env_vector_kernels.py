@@ -6,7 +6,7 @@ Private; :class:`dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv` keeps the
 Each rotor is advanced by the unchanged single-env kernel :func:`_env_kernels.env_step` on
 row views of the batch arrays, so a rotor of the batch follows the same arithmetic as a
 single environment. The matrices that depend only on the model, the speeds and the
-substep (``J^-1 M``, ``J^-1 D``, ``Z``, ...) are shared; the seal parameters, the unbalance
+substep (``J^-1 M``, ``J^-1 D``, ``ZT``, ...) are shared; the seal parameters, the unbalance
 magnitudes and the state are per rotor. Rotors with ``active[i]`` false are skipped (their
 code is left as it was).
 
@@ -25,7 +25,7 @@ __all__ = ["env_step_batch", "env_step_batch_parallel"]
 
 @njit(cache=True)
 def _one(
-    i, JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    i, JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
     q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
@@ -33,7 +33,7 @@ def _one(
 ):
     """:func:`env_step` of rotor ``i`` on the rows ``[i]`` of the batch arrays."""
     return env_step(
-        JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
         q[i], v[i], a[i], theta[i], g[i], n_sub, unb_mag[i], unb_phase, unb_rotor,
         f_act[i], u_cmd[i], lag,
         k_s[i], z0[i], mu[i], r_s[i], eps_v[i], face_sign[i], face_offset[i], lateral[i],
@@ -44,7 +44,7 @@ def _one(
 
 @njit(cache=True)
 def env_step_batch(
-    active, codes, JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    active, codes, JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
     q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
@@ -58,7 +58,7 @@ def env_step_batch(
         Rotors to step.
     codes : (N,) int64
         Status codes of :func:`env_step` (``OK``, ...), written for the active rotors.
-    JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp, n_sub, unb_phase, unb_rotor, lag
+    JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, n_sub, unb_phase, unb_rotor, lag
         Shared by all rotors, as for :func:`env_step` (matrices in state coordinates,
         ``h`` in s, speeds in rad/s).
     q, v, a, theta, g, f_act, u_cmd, out_y, out_yd, out_seal, z, out_res, stats, info
@@ -73,7 +73,7 @@ def env_step_batch(
     for i in range(active.shape[0]):
         if active[i]:
             codes[i] = _one(
-                i, JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+                i, JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
                 q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
                 k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
                 n_uniform, newton_tol, max_newton, sens_rows, divergence_limit,
@@ -82,7 +82,7 @@ def env_step_batch(
 
 @njit(cache=True, parallel=True)
 def env_step_batch_parallel(
-    active, codes, JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+    active, codes, JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
     q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
@@ -96,7 +96,7 @@ def env_step_batch_parallel(
     for i in prange(active.shape[0]):
         if active[i]:
             codes[i] = _one(
-                i, JiM, JiD, Zux, Zuy, Za, Z, TsZ, Ts, h, w_lp, w_hp,
+                i, JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
                 q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
                 k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
                 n_uniform, newton_tol, max_newton, sens_rows, divergence_limit,
