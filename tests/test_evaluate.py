@@ -2,15 +2,17 @@
 
 Episodes are kept short with ``max_episode_steps`` (a Gymnasium TimeLimit; 50-200 steps =
 25-100 ms) except the one full 1 s episode that checks the growth-rate estimator on the
-plant itself; the whole file runs in ~20 s.
+plant itself; the whole file runs in ~5 s (the env's numba kernels cached).
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -254,3 +256,33 @@ def test_cli_does_not_import_agents() -> None:
     """The package must not depend on agents: the CLI imports them inside ``evaluate``."""
     code = "import sys, dualrotor_gym.cli; sys.exit('agents' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+# ---------------------------------------------------------------------- benchmark script
+def _benchmark_module(name: str) -> Any:
+    path = Path(__file__).resolve().parents[1] / "experiments" / "benchmark" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"benchmark_{name}", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_benchmark_reports_missing_agents(monkeypatch: pytest.MonkeyPatch) -> None:
+    """experiments/benchmark/run.py: a missing policy is a 'Not evaluated' line of the
+    report, not a crash; the document is strict JSON and the table has the agent's row."""
+    bench = _benchmark_module("run")
+    monkeypatch.setattr(bench, "AGENTS", ("zero", "ppo:/nonexistent/policy"))
+    monkeypatch.setattr(bench, "CASES", {"unstable": {}})
+    args = bench._parser().parse_args(["--episodes", "2", "--max-episode-steps", "30",
+                                       "--no-figure", "--no-progress",
+                                       "--env-kwargs", '{"observe_velocity": true}'])
+    doc = bench.run(args)
+    json.dumps(doc, allow_nan=False)
+    zero, missing = doc["cells"]
+    assert zero["ok"] and zero["result"]["per_episode"]["steps"] == [30, 30]
+    assert not missing["ok"] and missing["missing"]
+    assert "FileNotFoundError" in missing["error"]
+    md = bench.markdown(doc)
+    assert "\n| zero | " in md and "Not evaluated: `ppo:/nonexistent/policy` (missing" in md
+    assert "Uncontrolled, unstable case: final growth rate" in md
