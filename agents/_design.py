@@ -24,6 +24,7 @@ M-orthonormal).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -127,11 +128,17 @@ class DesignModel:
         """Generalised coordinates of the structural model."""
         return int(self.model.M.shape[0])
 
+    @functools.cached_property
+    def _projector(self) -> Array:
+        """``T' M`` of a reduced design (physical to reduced coordinates)."""
+        assert isinstance(self.model, ReducedModel)
+        return np.ascontiguousarray(self.model.T.T @ self.model.system.M)
+
     def project(self, q: Array, v: Array, f_act: Array | None = None) -> Array:
         """Design state of a physical state: ``q`` (m, rad), ``v`` (m/s, rad/s) of the full
         FE model, ``f_act`` the actuator forces (N; needed with a lag)."""
         if isinstance(self.model, ReducedModel):
-            TtM = self.model.T.T @ self.model.system.M
+            TtM = self._projector
             parts = [TtM @ q, TtM @ v]
         else:
             parts = [np.asarray(q, float), np.asarray(v, float)]

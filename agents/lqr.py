@@ -12,8 +12,14 @@ ValueError; a different env instance is not checked, so do not pass one).
 The gain is the discrete LQR (:func:`agents._design.dlqr`) of the nominal design model
 (:func:`agents._design.design_model`: seal linearised at the prior parameters, never the
 episode's, zero-order hold at the control rate) with the weights of :func:`lqr_weights`.
-The true state includes the unbalance response, so this agent also acts on the synchronous
-vibration (it has no model of the unbalance to leave it alone).
+The true state includes the 1x LP / 1x HP unbalance response, a disturbance outside the
+linear model. By default (``subtract_unbalance=True``) the agent removes it, also from
+privileged knowledge: the plant's harmonic unbalance response of the episode
+(``plant.steady_state(rotor)`` at t = 0, rotated by the true spin angles), so ``a = -K
+(x - x_sync)`` acts on the self-excited deviation only and leaves the synchronous response
+alone (as the LQG's harmonic states do). ``subtract_unbalance=False`` feeds back the raw
+state: the LQR then also fights the unbalance, and the order tracker's re-convergence to
+the changed synchronous response shows up as non-synchronous residual for ~0.1 s.
 """
 
 from __future__ import annotations
@@ -65,24 +71,54 @@ class FullStateLQRAgent(Agent):
         The design model.
     K : ndarray
         Gain ``(n_act, n_x)`` in action units per design-state unit.
+    subtract_unbalance : bool
+        Feed back the deviation from the episode's unbalance response (see the module).
     """
 
     name = "lqr"
 
-    def __init__(self, env: Any, dm: DesignModel, K: Array) -> None:
+    def __init__(self, env: Any, dm: DesignModel, K: Array, subtract_unbalance: bool = True
+                 ) -> None:
         u = seal_env(env)
         super().__init__(u.observation_space, u.action_space)
         self.env, self.design, self.K = u, dm, np.asarray(K, dtype=np.float64)
+        self.subtract_unbalance = bool(subtract_unbalance)
+        self._sync_key: Any = None
+        self._sync: list[tuple[Array, Array, int]] = []
+
+    def _unbalance_state(self) -> Array:
+        """Design state of the episode's harmonic unbalance response now (privileged)."""
+        p = self.env.plant
+        key = (id(p.params), p.unbalance)
+        if key != self._sync_key:  # a new episode: its seal and unbalances
+            self._sync = []
+            zero = np.zeros(self.n_act)
+            for k, rotor in enumerate(("LP", "HP")):
+                if any(ub.rotor == rotor for ub in p.unbalance):
+                    # q(t) = q0 cos(th) + v0/wn sin(th), v(t) = wn (v0/wn cos(th) - q0 sin(th))
+                    q0, v0 = p.steady_state(rotor)
+                    wn = 2.0 / p.dt * np.tan(0.5 * p.w[k] * p.dt)  # Newmark's frequency
+                    x_cos = self.design.project(q0, v0, zero)
+                    x_sin = self.design.project(v0 / wn, -wn * q0, zero)
+                    self._sync.append((x_cos, x_sin, k))
+            self._sync_key = key
+        x = np.zeros(self.K.shape[1])
+        for x_cos, x_sin, k in self._sync:
+            th = float(p.theta[k])  # the true spin angle, w t
+            x += x_cos * np.cos(th) + x_sin * np.sin(th)
+        return x
 
     @classmethod
     def for_env(cls, env: Any, *, n_modes: int | None = None, y_ref: float = Y_REF,
-                e_ref: float = E_REF, r_weight: float = 1.0) -> FullStateLQRAgent:
+                e_ref: float = E_REF, r_weight: float = 1.0, subtract_unbalance: bool = True
+                ) -> FullStateLQRAgent:
         """The LQR of ``env``'s nominal design model (weights: :func:`lqr_weights`;
-        ``n_modes``: :func:`agents._design.design_model`)."""
+        ``n_modes``: :func:`agents._design.design_model`; ``subtract_unbalance``: the
+        module docstring)."""
         dm = design_model(env, n_modes)
         Q, R = lqr_weights(dm, y_ref, e_ref, r_weight)
         K, _ = dlqr(dm.A, dm.B, Q, R)
-        return cls(env, dm, K)
+        return cls(env, dm, K, subtract_unbalance)
 
     def _act(self, obs: NDArray[np.float64], state: Any, deterministic: bool
              ) -> tuple[Array, Any]:
@@ -92,4 +128,6 @@ class FullStateLQRAgent(Agent):
         p = self.env.plant
         q, v = p.physical_state()
         x = self.design.project(q, v, p.f_act)
+        if self.subtract_unbalance:
+            x = x - self._unbalance_state()
         return -(self.K @ x)[None, :], state
