@@ -12,13 +12,21 @@ import pytest
 
 import dualrotor_gym  # noqa: F401  (registers the ids)
 from agents import make_agent
-from agents._design import design_model, dlqr, growth_rate, nominal_seal, seal_env, spectral_radius
+from agents._design import (
+    DesignModel,
+    design_model,
+    dlqr,
+    growth_rate,
+    nominal_seal,
+    seal_env,
+    spectral_radius,
+)
 from agents.lqg import LQGAgent
 from agents.lqr import FullStateLQRAgent, lqr_weights
 from agents.velocity import DEFAULT_GAIN, VelocityFeedbackAgent, closed_loop, collocation
 from dualrotor_gym.envs.seal_env import OBS_SCALE
 from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv
-from dualrotor_gym.model.linear import discretize, state_space
+from dualrotor_gym.model.linear import StateSpace, discretize, state_space
 from dualrotor_gym.model.seal import SealParams
 
 
@@ -210,6 +218,39 @@ def test_velocity_feedback_law(env: Any) -> None:
                                rtol=1e-5)
 
 
+def test_velocity_uses_observed_velocities(env: Any) -> None:
+    u = env.unwrapped
+    box = gym.spaces.Box(-10.0, 10.0, (10,))  # x,y at 2 supports, their rates, 2 speeds
+    scale = OBS_SCALE * u.w_op[0]  # m/s per velocity observation unit
+    agent = VelocityFeedbackAgent(box, u.action_space, 1e3, u.force_limit, u.control_dt,
+                                  collocation(env), 4, scale)
+    obs = np.array([1.0, 2.0, 3.0, 4.0, 0.1, -0.2, 0.3, 0.0, 1.0, 1.0])
+    a, _ = agent.predict(obs, agent.initial_state(1))  # no differencing: used at once
+    np.testing.assert_allclose(a, -1e3 * obs[4:8] * scale / u.force_limit, rtol=1e-6)
+
+
+def test_actuator_lag_design() -> None:
+    """With a first-order lag the design carries the force (action units): from rest, a unit
+    action raises it over one control step by 1 - (1 - l)^n, l = 1 - exp(-dt / tau) per
+    substep, which is exactly 1 - exp(-control_dt / tau); the LQR still stabilises."""
+    tau = 1e-3
+    e = gym.make("DualRotorSeal-v0", actuator_tau=tau)
+    d = design_model(e)
+    assert d.n_lag == 4
+    n = d.A.shape[0]
+    f = d.B[n - 4:, 0]
+    # composition of 5 substeps in floating point: round-off only
+    np.testing.assert_allclose(f, [-math.expm1(-5e-4 / tau), 0, 0, 0], atol=1e-14)
+    Q, R = lqr_weights(d)
+    K, _ = dlqr(d.A, d.B, Q, R)
+    assert spectral_radius(d.A - d.B @ K) < 1
+    u: Any = e.unwrapped
+    u.reset(seed=0)
+    q, v = u.plant.physical_state()
+    x = d.project(q, v, u.plant.f_act)
+    assert x.shape == (n,)
+
+
 def test_velocity_needs_collocation() -> None:
     e = gym.make("DualRotorSeal-v0", actuators=("2#",), sensors=("3#",))
     with pytest.raises(ValueError, match="not sensed"):
@@ -233,12 +274,12 @@ def test_stable_case_stays_stable_in_the_linear_loop(env: Any, dm: Any, lqg: LQG
     closed loops remain stable (velocity with its differentiator; LQG's plant+estimator)."""
     u = env.unwrapped
     seal = SealParams(k_s=1e7, N0=50.0, mu=0.3, r_s=dm.seal.r_s)
-    plant = discretize(state_space(dm.model, *u.w_op, dm.ss.actuator_dofs,
+    plant = discretize(state_space(dm.model, u.w_op[0], u.w_op[1], dm.ss.actuator_dofs,
                                    dm.ss.sensor_dofs, seal=seal), u.control_dt)
     A, B, C = plant.A, plant.B * u.force_limit, plant.C
     assert spectral_radius(A) < 1
-    pl = type(dm)(type(plant)(A, B, C, plant.actuator_dofs, plant.sensor_dofs,
-                              plant.outputs, u.control_dt), dm.model, seal, dm.force_limit, 0)
+    pl = DesignModel(StateSpace(A, B, C, plant.actuator_dofs, plant.sensor_dofs,
+                                plant.outputs, u.control_dt), dm.model, seal, dm.force_limit, 0)
     assert spectral_radius(closed_loop(pl, DEFAULT_GAIN, collocation(env))) < 1
     n_x, n_z = A.shape[0], lqg.A.shape[0]
     K, L, Aa, Ba, Ca = lqg.K, lqg.L, lqg.A, lqg.B, lqg.C
