@@ -44,14 +44,9 @@ class SpeedPlant(SealPlant):
         g_lp = m.G["LP"]
         self.mats = (_f64(m.M), _f64(m.C), _f64(m.K), _f64(g_lp),
                      _f64(m.G.get("HP", np.zeros_like(g_lp))))
-        self.TsT, self.AT = _f64(self.Ts.T), _f64(self.act_rows.T)
         self.speed = np.array(self.w, dtype=np.float64)
         self.rate = np.zeros(2)
         self.rate_prev = np.zeros(2)
-
-    def set_unbalance(self, unbalance: Any) -> None:
-        super().set_unbalance(unbalance)
-        self.UxT, self.UyT = _f64(self.unb_rows_x.T), _f64(self.unb_rows_y.T)
 
     def start(self, q0: NDArray[np.float64], v0: NDArray[np.float64]) -> None:
         super().start(q0, v0)
@@ -80,7 +75,8 @@ class SpeedPlant(SealPlant):
             self.restart_acceleration()
         self.rate_prev[:] = self.rate
         return int(cast(Any, _speed_kernel)(
-            *self.mats, self.UxT, self.UyT, self.AT, self.TsT, self.Ts, self.dt,
+            *self.mats, self.unb_rows_x, self.unb_rows_y, self.act_rows, self.TsT, self.Ts,
+            self.dt,
             self.speed, self.rate, self.q, self.v, self.a, self.theta, self.g, self.n_sub,
             self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act, self.u_cmd, self.lag,
             *self.seal_args, self.newton_tol, self.max_newton, self.sens_rows,
@@ -176,7 +172,13 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
         Speeds of the band scan (default 9).
     **kwargs
         Every argument of ``DualRotorSeal-v0`` (seal ranges, split, unbalance, sensors,
-        actuators, force_limit, model, dt, control_dt, reward weights, ...).
+        actuators, force_limit, model, dt, control_dt, reward weights, ...). Note the
+        inherited seal default (no ``split``, k_s = 5e7 N/m, mu = 0.3): it is unstable
+        along the whole default path (growth ~4.2 1/s at 2000 rpm, ``info["band"]``
+        unstable from the start to ~10,000 rpm), so the default task is a run-up through
+        self-excitation, not past a band; ``split="train"`` / ``"test"`` sample k_s and
+        mu per episode, and the band then varies (it may start at the start speed, or be
+        absent). The default is kept for compatibility with ``DualRotorSeal-v0``.
 
     Version History
     ---------------

@@ -55,7 +55,8 @@ from dualrotor_gym.model._integrate_kernels import (
 from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
 
 __all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "contact_state",
-           "env_step", "env_substeps", "track_orders"]
+           "env_step", "env_substeps", "lu_small", "lu_solve_small", "newmark_predictor",
+           "seal_substep", "step_stats", "substep_forces", "track_orders"]
 
 
 @njit(cache=True)
@@ -225,43 +226,21 @@ def env_substeps(
         The offending value when stopping on divergence (m).
     """
     n = q.shape[0]
-    n_unb = unb_mag.shape[0]
-    n_act = f_act.shape[0]
     c0 = 1.0 / (BETA * h * h)
     c1 = GAMMA / (BETA * h)
-    ka = 0.5 / BETA - 1.0
-    w = (w_lp, w_hp)
     alpha = np.empty(n)
     beta = np.empty(n)
     q_lin = np.empty(n)
     tmp = np.empty(n)
-    fx = np.empty(n_unb)
-    fy = np.empty(n_unb)
-    y = np.empty(8)
-    ys = np.empty(8)
-    sb = np.empty(8)
-    vs = np.empty(8)
-    fnl = np.empty(8)
-    k_nl = np.empty((8, 8))
-    c_nl = np.empty((8, 8))
-    J_nl = np.empty((8, 8))
-    S0 = np.empty((8, 8))
+    fx = np.empty(unb_mag.shape[0])
+    fy = np.empty(unb_mag.shape[0])
+    w8 = np.empty((6, 8))
+    m8 = np.empty((4, 8, 8))
     piv = np.empty(8, dtype=np.int64)
-    res = np.empty(8)
     for _ in range(n_sub):
-        for k in range(2):
-            theta[k] += h * w[k]
-        for i in range(n_unb):
-            wk = w[unb_rotor[i]]
-            ang = theta[unb_rotor[i]] + unb_phase[i]
-            fx[i] = unb_mag[i] * wk * wk * math.cos(ang)
-            fy[i] = unb_mag[i] * wk * wk * math.sin(ang)
-        for i in range(n_act):
-            f_act[i] += lag * (u_cmd[i] - f_act[i])
-        # a = c0 q - alpha, v = c1 q + beta
-        for j in range(n):
-            alpha[j] = c0 * (q[j] + h * v[j]) + ka * a[j]
-            beta[j] = v[j] + h * (1.0 - GAMMA) * a[j] - h * GAMMA * alpha[j]
+        substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, f_act,
+                       u_cmd, lag)
+        newmark_predictor(h, q, v, a, alpha, beta)
         np.dot(JiM, alpha, q_lin)
         np.dot(JiD, beta, tmp)
         for j in range(n):
@@ -269,84 +248,138 @@ def env_substeps(
         _add_cols(ZuxT, fx, q_lin)
         _add_cols(ZuyT, fy, q_lin)
         _add_cols(ZaT, f_act, q_lin)
-        _seal_rows(TsT, q_lin, beta, ys, sb)
-        for i in range(8):  # starting guess: the load extrapolated linearly in time
-            gg = g[0, i]
-            g[0, i] = 2.0 * gg - g[1, i]
-            g[1, i] = gg
-        for i in range(8):
-            y[i] = ys[i]
-        _gemv(TsZ, g[0], y, True)
-        converged = False
-        for it in range(max_newton):
-            for i in range(8):
-                vs[i] = c1 * y[i] + sb[i]
-            if it == 0:  # Jacobian at the starting guess, kept for the substep (chord)
-                seal_jacobian_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
-                                     face_offset, lateral, gl_x, gl_w, n_uniform, fnl, k_nl,
-                                     c_nl)
-                # dR/dy = I + TsZ J_nl,  J_nl = K_nl + c1 C_nl
-                for i in range(8):
-                    for j in range(8):
-                        J_nl[i, j] = k_nl[i, j] + c1 * c_nl[i, j]
-                for i in range(8):
-                    for j in range(8):
-                        S0[i, j] = 1.0 if i == j else 0.0
-                    for u in range(8):
-                        t = TsZ[i, u]
-                        for j in range(8):
-                            S0[i, j] += t * J_nl[u, j]
-                lu_small(S0, piv)
-            else:
-                seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
-                                 face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
-            # R(y) = y - ys - TsZ F
-            for i in range(8):
-                acc = y[i] - ys[i]
-                for j in range(8):
-                    acc -= TsZ[i, j] * fnl[j]
-                res[i] = -acc
-            lu_solve_small(S0, piv, res)  # res: the increment dy
-            dy_max = 0.0
-            y_max = 0.0
-            for i in range(8):
-                y[i] += res[i]
-                dy_max = max(dy_max, abs(res[i]))
-                y_max = max(y_max, abs(y[i]))
-            # load at the new y to first order (the error is of second order in dy)
-            for i in range(8):
-                acc = fnl[i]
-                for j in range(8):
-                    acc -= J_nl[i, j] * res[j]
-                g[0, i] = acc
-            if not _all_finite(y):
-                break
-            if dy_max <= newton_tol * max(y_max, 1e-12):
-                converged = True
-                break
-        _add_cols(ZT, g[0], q_lin)
-        for j in range(n):
-            q[j] = q_lin[j]
-            a[j] = c0 * q[j] - alpha[j]
-            v[j] = c1 * q[j] + beta[j]
-        if not (_all_finite(q) and _all_finite(v)):
-            return NON_FINITE
-        if not converged:
-            return NO_CONVERGENCE
-        _gemv(sens_rows, q, out_y, False)
-        peak = 0.0
-        for i in range(out_y.shape[0]):
-            peak = max(peak, abs(out_y[i]))
-        for i in range(8):
-            if i % 4 < 2:
-                peak = max(peak, abs(y[i]))
-        if peak > divergence_limit:
-            info[0] = peak
-            return DIVERGED
+        code = seal_substep(
+            q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
+            k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv)
+        if code != OK:
+            return code
     _gemv(sens_rows, q, out_y, False)
     _gemv(sens_rows, v, out_yd, False)
     for i in range(8):
-        out_seal[i] = y[i]
+        out_seal[i] = w8[0, i]
+    return OK
+
+
+@njit(cache=True)
+def substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, f_act,
+                   u_cmd, lag):
+    """Start of a substep: spin angles ``theta += h w`` (rad), the unbalance forces at the
+    substep's end into ``fx, fy`` (N), the actuator forces moved by the lag (N)."""
+    w = (w_lp, w_hp)
+    for k in range(2):
+        theta[k] += h * w[k]
+    for i in range(unb_mag.shape[0]):
+        wk = w[unb_rotor[i]]
+        ang = theta[unb_rotor[i]] + unb_phase[i]
+        fx[i] = unb_mag[i] * wk * wk * math.cos(ang)
+        fy[i] = unb_mag[i] * wk * wk * math.sin(ang)
+    for i in range(f_act.shape[0]):
+        f_act[i] += lag * (u_cmd[i] - f_act[i])
+
+
+@njit(cache=True)
+def newmark_predictor(h, q, v, a, alpha, beta):
+    """``alpha, beta`` of the Newmark updates ``a' = c0 q' - alpha``, ``v' = c1 q' + beta``."""
+    c0 = 1.0 / (BETA * h * h)
+    ka = 0.5 / BETA - 1.0
+    for j in range(q.shape[0]):
+        alpha[j] = c0 * (q[j] + h * v[j]) + ka * a[j]
+        beta[j] = v[j] + h * (1.0 - GAMMA) * a[j] - h * GAMMA * alpha[j]
+
+
+@njit(cache=True)
+def seal_substep(
+    q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
+    k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv,
+):
+    """The seal part of one substep, given its linear solution ``q_lin`` (without the seal
+    load): Newton on the seal DOFs, the new state ``q, v, a`` (in place), the monitored DOFs
+    into ``out_y`` and the divergence check; a status code.
+
+    ``ZT, TsZ, TsT``, ``c0 = 1/(beta h^2)``, ``c1 = gamma/(beta h)``: as for
+    :func:`env_substeps`; ``g`` (2, 8): the seal loads of the two previous substeps
+    (extrapolated for the starting guess, updated in place). ``w8`` (6, 8), ``m8``
+    (4, 8, 8), ``piv`` (8,) int64: workspace; ``w8[0]`` holds the seal DOFs afterwards.
+    """
+    y, ys, sb, vs, fnl, res = w8[0], w8[1], w8[2], w8[3], w8[4], w8[5]
+    k_nl, c_nl, J_nl, S0 = m8[0], m8[1], m8[2], m8[3]
+    n = q.shape[0]
+    _seal_rows(TsT, q_lin, beta, ys, sb)
+    for i in range(8):  # starting guess: the load extrapolated linearly in time
+        gg = g[0, i]
+        g[0, i] = 2.0 * gg - g[1, i]
+        g[1, i] = gg
+    for i in range(8):
+        y[i] = ys[i]
+    _gemv(TsZ, g[0], y, True)
+    converged = False
+    for it in range(max_newton):
+        for i in range(8):
+            vs[i] = c1 * y[i] + sb[i]
+        if it == 0:  # Jacobian at the starting guess, kept for the substep (chord)
+            seal_jacobian_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
+                                 face_offset, lateral, gl_x, gl_w, n_uniform, fnl, k_nl,
+                                 c_nl)
+            # dR/dy = I + TsZ J_nl,  J_nl = K_nl + c1 C_nl
+            for i in range(8):
+                for j in range(8):
+                    J_nl[i, j] = k_nl[i, j] + c1 * c_nl[i, j]
+            for i in range(8):
+                for j in range(8):
+                    S0[i, j] = 1.0 if i == j else 0.0
+                for u in range(8):
+                    t = TsZ[i, u]
+                    for j in range(8):
+                        S0[i, j] += t * J_nl[u, j]
+            lu_small(S0, piv)
+        else:
+            seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
+                             face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
+        # R(y) = y - ys - TsZ F
+        for i in range(8):
+            acc = y[i] - ys[i]
+            for j in range(8):
+                acc -= TsZ[i, j] * fnl[j]
+            res[i] = -acc
+        lu_solve_small(S0, piv, res)  # res: the increment dy
+        dy_max = 0.0
+        y_max = 0.0
+        for i in range(8):
+            y[i] += res[i]
+            dy_max = max(dy_max, abs(res[i]))
+            y_max = max(y_max, abs(y[i]))
+        # load at the new y to first order (the error is of second order in dy)
+        for i in range(8):
+            acc = fnl[i]
+            for j in range(8):
+                acc -= J_nl[i, j] * res[j]
+            g[0, i] = acc
+        if not _all_finite(y):
+            break
+        if dy_max <= newton_tol * max(y_max, 1e-12):
+            converged = True
+            break
+    _add_cols(ZT, g[0], q_lin)
+    for j in range(n):
+        q[j] = q_lin[j]
+        a[j] = c0 * q[j] - alpha[j]
+        v[j] = c1 * q[j] + beta[j]
+    if not (_all_finite(q) and _all_finite(v)):
+        return NON_FINITE
+    if not converged:
+        return NO_CONVERGENCE
+    _gemv(sens_rows, q, out_y, False)
+    peak = 0.0
+    for i in range(out_y.shape[0]):
+        peak = max(peak, abs(out_y[i]))
+    for i in range(8):
+        if i % 4 < 2:
+            peak = max(peak, abs(y[i]))
+    if peak > divergence_limit:
+        info[0] = peak
+        return DIVERGED
     return OK
 
 
@@ -413,18 +446,27 @@ def env_step(
         k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
         newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, info)
     if code == OK:
-        track_orders(out_y, theta, z, mu_track, out_res)
-        n_s = out_y.shape[0]
-        s_res = 0.0
-        s_y = 0.0
-        amp = 0.0
-        for c in range(n_s):
-            s_res += out_res[c] * out_res[c]
-            s_y += out_y[c] * out_y[c]
-        for c in range(0, n_s - 1, 2):
-            amp = max(amp, math.hypot(out_y[c], out_y[c + 1]))
-        stats[0] = s_res / n_s
-        stats[1] = s_y / n_s
-        stats[2] = amp
-        stats[3] = contact_state(out_seal, z0, r_s, face_sign, face_offset)
+        step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign,
+                   face_offset, stats)
     return code
+
+
+@njit(cache=True)
+def step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign,
+               face_offset, stats):
+    """End of a successful control step: :func:`track_orders`, then ``stats`` (see
+    :func:`env_step`)."""
+    track_orders(out_y, theta, z, mu_track, out_res)
+    n_s = out_y.shape[0]
+    s_res = 0.0
+    s_y = 0.0
+    amp = 0.0
+    for c in range(n_s):
+        s_res += out_res[c] * out_res[c]
+        s_y += out_y[c] * out_y[c]
+    for c in range(0, n_s - 1, 2):
+        amp = max(amp, math.hypot(out_y[c], out_y[c + 1]))
+    stats[0] = s_res / n_s
+    stats[1] = s_y / n_s
+    stats[2] = amp
+    stats[3] = contact_state(out_seal, z0, r_s, face_sign, face_offset)

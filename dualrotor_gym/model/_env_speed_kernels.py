@@ -10,22 +10,25 @@ per control step. Within the step the speeds ramp linearly at the given rates ``
 with the unbalance force ``u (w^2 cos th + w' sin th, w^2 sin th - w' cos th)`` and the
 spin angles integrated by the trapezoidal rule (exact for a linear ramp).
 
-It does not re-implement the substep: each substep forms the effective matrix
-``J = 4/h^2 M + 2/h D + K_eff`` at its own speeds, inverts it, and runs one substep of the
-constant-speed kernel :func:`dualrotor_gym.model._env_kernels.env_substeps` (the last one
-through :func:`~dualrotor_gym.model._env_kernels.env_step`, which adds the order tracker and
-the reward statistics) with
+Each substep forms the effective matrix ``J = 4/h^2 M + 2/h D + K_eff`` at its own speeds
+(end of the substep), solves ``J [q_lin, Z] = [M alpha - D beta + F_unb + F_act, Ts']`` by
+one LU factorisation (LAPACK ``gesv``; 9 right-hand sides) and hands the rest of the
+substep (Newton on the 8 seal DOFs, the state update, the divergence check) to the
+constant-speed kernel's :func:`~dualrotor_gym.model._env_kernels.seal_substep`; the order
+tracker and the reward statistics follow the last substep
+(:func:`~dualrotor_gym.model._env_kernels.step_stats`), as in ``env_step``. It uses
 
 - the end speeds of the substep (gyroscopic damping, unbalance, seal sliding speeds);
 - the unbalance written as one rotating force of magnitude ``u sqrt(w^4 + w'^2)`` lagging
-  the spin angle by ``atan2(w', w^2)`` (the same force, exactly: the constant-speed kernel
-  computes ``u_eff w^2 (cos, sin)(th + phase_eff)``);
-- the spin angles pre-shifted by ``h (w_old - w_new) / 2``, so that the kernel's
+  the spin angle by ``atan2(w', w^2)`` (the same force, exactly: the constant-speed force
+  routine computes ``u_eff w^2 (cos, sin)(th + phase_eff)``);
+- the spin angles pre-shifted by ``h (w_old - w_new) / 2``, so that the routine's
   ``th += h w_new`` gives the trapezoidal ``th += h (w_old + w_new) / 2``.
 
-Cost: one n x n inversion and two n x n products per substep, where the constant-speed
-kernel precomputes them once (n = 78 for the default 60-mode reduced model: ~0.2 ms per
-substep, ~850 control steps/s on a 2-core machine against ~15k at constant speed).
+Cost: one n x n LU factorisation with 9 solves per substep (the constant-speed kernel
+precomputes ``J^-1`` products once instead), n = 78 for the default 60-mode reduced
+model. (Before, each substep inverted ``J`` and formed ``J^-1 M`` and ``J^-1 D``: ~0.2 ms
+per substep, ~850 control steps/s on the 2-core machine.)
 """
 
 from __future__ import annotations
@@ -35,14 +38,24 @@ import math
 import numpy as np
 from numba import njit
 
-from dualrotor_gym.model._env_kernels import BETA, GAMMA, OK, env_step, env_substeps
+from dualrotor_gym.model._env_kernels import (
+    BETA,
+    GAMMA,
+    OK,
+    _add_cols,
+    _gemv,
+    newmark_predictor,
+    seal_substep,
+    step_stats,
+    substep_forces,
+)
 
 __all__ = ["speed_env_step"]
 
 
 @njit(cache=True)
 def speed_env_step(
-    M, C, K, G_lp, G_hp, UxT, UyT, AT, TsT, Ts, h, w, wd,
+    M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, h, w, wd,
     q, v, a, theta, g, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
@@ -56,10 +69,10 @@ def speed_env_step(
     ----------
     M, C, K, G_lp, G_hp : (n, n)
         Model matrices in state coordinates (gyroscopic matrices per unit speed).
-    UxT, UyT, AT, TsT : (n, n_unb), (n, n_unb), (n, n_act), (n, 8)
-        Transposed basis rows of the unbalance x / y DOFs, the actuated DOFs, the seal DOFs.
-    Ts : (8, n)
-        Basis rows of the seal DOFs.
+    Ux, Uy, Ar : (n_unb, n), (n_unb, n), (n_act, n)
+        Basis rows of the unbalance x / y DOFs and of the actuated DOFs.
+    TsT, Ts : (n, 8), (8, n)
+        The seal DOFs' basis rows ``Ts`` and their transpose.
     h : float
         Substep, s.
     w : (2,)
@@ -69,26 +82,36 @@ def speed_env_step(
     The remaining arguments are those of :func:`~dualrotor_gym.model._env_kernels.env_step`
     (state, unbalance, actuators, seal, Newton, sensors, tracker, ``stats``, ``info``).
     """
+    n = q.shape[0]
     c0 = 1.0 / (BETA * h * h)
     c1 = GAMMA / (BETA * h)
     n_unb = unb_mag.shape[0]
     mag_eff = np.empty(n_unb)
     phase_eff = np.empty(n_unb)
-    code = OK
-    for step in range(n_sub):
+    fx = np.empty(n_unb)
+    fy = np.empty(n_unb)
+    D = np.empty((n, n))
+    J = np.empty((n, n))
+    B = np.empty((n, 9))
+    alpha = np.empty(n)
+    beta = np.empty(n)
+    rhs = np.empty(n)
+    tmp = np.empty(n)
+    q_lin = np.empty(n)
+    ZT = np.empty((8, n))
+    TsZ = np.empty((8, 8))
+    w8 = np.empty((6, 8))
+    m8 = np.empty((4, 8, 8))
+    piv = np.empty(8, dtype=np.int64)
+    for _ in range(n_sub):
         w_lp = w[0] + h * wd[0]
         w_hp = w[1] + h * wd[1]
-        D = C + w_lp * G_lp + w_hp * G_hp
-        J = c0 * M + c1 * D + K + wd[0] * G_lp + wd[1] * G_hp
-        Ji = np.linalg.inv(J)
-        JiM = Ji @ M
-        JiD = Ji @ D
-        ZuxT = np.ascontiguousarray((Ji @ UxT).T)
-        ZuyT = np.ascontiguousarray((Ji @ UyT).T)
-        ZaT = np.ascontiguousarray((Ji @ AT).T)
-        Z = Ji @ TsT
-        TsZ = Ts @ Z
-        ZT = np.ascontiguousarray(Z.T)
+        for i in range(n):
+            for j in range(n):
+                d = C[i, j] + w_lp * G_lp[i, j] + w_hp * G_hp[i, j]
+                D[i, j] = d
+                J[i, j] = (c0 * M[i, j] + c1 * d + K[i, j] + wd[0] * G_lp[i, j]
+                           + wd[1] * G_hp[i, j])
         for i in range(n_unb):
             k = unb_rotor[i]
             wk = w_lp if k == 0 else w_hp
@@ -97,22 +120,43 @@ def speed_env_step(
             phase_eff[i] = unb_phase[i] - math.atan2(wd[k], w2)
         theta[0] += 0.5 * h * (w[0] - w_lp)
         theta[1] += 0.5 * h * (w[1] - w_hp)
-        if step == n_sub - 1:
-            code = env_step(
-                JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, 1,
-                mag_eff, phase_eff, unb_rotor, f_act, u_cmd, lag,
-                k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
-                n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y,
-                out_yd, out_seal, z, mu_track, out_res, stats, info)
-        else:
-            code = env_substeps(
-                JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, 1,
-                mag_eff, phase_eff, unb_rotor, f_act, u_cmd, lag,
-                k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
-                n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y,
-                out_yd, out_seal, info)
+        substep_forces(h, w_lp, w_hp, theta, mag_eff, phase_eff, unb_rotor, fx, fy, f_act,
+                       u_cmd, lag)
+        newmark_predictor(h, q, v, a, alpha, beta)
+        np.dot(M, alpha, rhs)
+        np.dot(D, beta, tmp)
+        for j in range(n):
+            rhs[j] -= tmp[j]
+        _add_cols(Ux, fx, rhs)
+        _add_cols(Uy, fy, rhs)
+        _add_cols(Ar, f_act, rhs)
+        for i in range(n):
+            B[i, 0] = rhs[i]
+            for j in range(8):
+                B[i, j + 1] = TsT[i, j]
+        X = np.linalg.solve(J, B)
+        for i in range(n):
+            q_lin[i] = X[i, 0]
+            for j in range(8):
+                ZT[j, i] = X[i, j + 1]
+        for i in range(8):
+            for j in range(8):
+                acc = 0.0
+                for u in range(n):
+                    acc += Ts[i, u] * X[u, j + 1]
+                TsZ[i, j] = acc
+        code = seal_substep(
+            q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
+            k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv)
         w[0] = w_lp
         w[1] = w_hp
         if code != OK:
             return code
-    return code
+    _gemv(sens_rows, q, out_y, False)
+    _gemv(sens_rows, v, out_yd, False)
+    for i in range(8):
+        out_seal[i] = w8[0, i]
+    step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign, face_offset,
+               stats)
+    return OK
