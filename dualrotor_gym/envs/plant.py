@@ -31,6 +31,7 @@ _step_kernel = cast(Callable[..., int], _ek.env_step)
 STATUS = {_ek.OK: "ok", _ek.NON_FINITE: "non-finite state",
           _ek.NO_CONVERGENCE: "Newton did not converge", _ek.DIVERGED: "divergence_limit"}
 CONTACT = ("full", "partial", "lost")
+CACHE_SIZE = 64  # remembered growth rates / harmonic responses per plant (SealPlant._cached)
 
 
 def _f64(x: Any) -> Array:
@@ -112,6 +113,7 @@ class SealPlant:
         self.info = np.zeros(1)
         self.stats = np.zeros(4)  # see _env_kernels.env_step
         self.lag = 1.0
+        self._cache: dict[tuple[Any, ...], Any] = {}
         self.set_unbalance(())
 
     # ------------------------------------------------------------------ episode set-up
@@ -156,13 +158,30 @@ class SealPlant:
         return dataclasses.replace(model, K=model.K + Ts.T @ k_lin @ Ts,
                                    C=model.C + Ts.T @ c_lin @ Ts)
 
+    def _cached(self, key: tuple[Any, ...], compute: Callable[[], Any]) -> Any:
+        """``compute()``, remembered under ``key`` (which must hold everything the result
+        depends on besides the plant's fixed model and substep): the same episode
+        parameters give the very same result without recomputing it. At most
+        ``CACHE_SIZE`` entries (oldest dropped first)."""
+        cache = self._cache
+        if key not in cache:
+            if len(cache) >= CACHE_SIZE:
+                del cache[next(iter(cache))]
+            cache[key] = compute()
+        return cache[key]
+
     def growth_rate(self) -> tuple[float, float]:
         """Largest ``Re(lambda)`` (1/s) of the seal-linearised model and its frequency (Hz).
 
         The full model goes through :func:`dualrotor_gym.model.stability.seal_modes` (lowest
         40 modes); a reduced one through the eigenvalues of its own seal-linearised state
         matrix (the same linearisation, projected; milliseconds instead of a second).
+        Remembered per (seal parameters, speeds): fixed seal parameters pay it once.
         """
+        return cast(tuple[float, float], self._cached(("growth", self.params, self.w),
+                                                      self._growth_rate))
+
+    def _growth_rate(self) -> tuple[float, float]:
         if self.T is None:
             m = seal_modes(self.system, self.w[0], self.w[1], self.params, n_modes=40)
             sigma, i = growth_rate(m)
@@ -180,8 +199,11 @@ class SealPlant:
         """Physical (q, v) of the seal-linearised harmonic unbalance response at t = 0
         (Newmark's discrete frequency), of one rotor's unbalances or (None) of all."""
         unb = [u for u in self.unbalance if rotor is None or u.rotor == rotor]
-        return unbalance_steady_state(self.linear_seal_model(), self.w[0], self.w[1], unb,
-                                      dt=self.dt)
+        q, v = self._cached(("steady", self.params, self.w, tuple(unb)),
+                            lambda: unbalance_steady_state(self.linear_seal_model(),
+                                                           self.w[0], self.w[1], unb,
+                                                           dt=self.dt))
+        return q.copy(), v.copy()
 
     def start(self, q0: Array, v0: Array) -> None:
         """Start at physical ``q0, v0`` (t = 0): project, consistent acceleration, tracker

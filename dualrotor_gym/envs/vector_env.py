@@ -14,7 +14,9 @@ Resets (episode start, autoreset) run the single environment's own ``reset`` on 
 template :class:`~dualrotor_gym.envs.seal_env.DualRotorSealEnv` with the env's random
 generator, then copy the plant's state into the batch: the sampling of the episode
 parameters, the harmonic start, the perturbation and the growth rate are the single env's
-code. A reset costs ~0.1 s (the seal-linearised harmonic response and eigenvalues).
+code. A reset costs ~10 ms (the seal-linearised harmonic response and the eigenvalues
+of the 156-state matrix), ~0.5 ms when the seal parameters repeat (the plant remembers
+both per parameters: fixed ``k_s``, ``mu``, ``N0``).
 """
 
 from __future__ import annotations
