@@ -217,6 +217,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.action_space = spaces.Box(-1.0, 1.0, (n_a,), dtype=np.float32)
         self._act_shape = (n_a,)
         self._obs = np.zeros(len(lo), dtype=np.float32)
+        self._o_y = self._obs[:n_s]  # view: _observe writes the displacements through it
+        self._y_buf = np.zeros(n_s)
         self._speeds = np.array([1.0, 1.0])
         self._prev_action = np.zeros(n_a)
         self._history: list[NDArray[np.float64]] = []
@@ -243,6 +245,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         (a new one opens on loading)."""
         state = self.__dict__.copy()
         state.pop("_viewer")
+        state.pop("_o_y")  # a view of _obs: made again on loading
         plant = state.pop("plant")
         state["_plant_state"] = {k: getattr(plant, k).copy() for k in _PLANT_STATE}
         state["_plant_episode"] = (plant.unbalance, getattr(plant, "params", None))
@@ -251,6 +254,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def __setstate__(self, state: dict[str, Any]) -> None:
         saved, (unb, params) = state.pop("_plant_state"), state.pop("_plant_episode")
         self.__dict__.update(state)
+        self._o_y = self._obs[:self._y_buf.size]
         self._build_plant()
         self.plant.set_unbalance(unb)
         if params is not None:
@@ -366,10 +370,10 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         o = self._obs
         b = self.obs_bound
         noise = self.sensor_noise
-        y = p.y * (1.0 / OBS_SCALE)
+        y = np.multiply(p.y, 1.0 / OBS_SCALE, out=self._y_buf)
         if noise:
             y += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
-        np.maximum(np.minimum(y, b, out=y), -b, out=o[:n_s])
+        np.maximum(np.minimum(y, b, out=y), -b, out=self._o_y)
         i = n_s
         if self.observe_velocity:
             yd = p.yd * (1.0 / (OBS_SCALE * self.w_op[0]))
