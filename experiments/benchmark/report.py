@@ -104,8 +104,12 @@ def _checks(doc: Mapping[str, Any]) -> list[str]:
         zn, ln = _nonsync(cells.get("zero")), _nonsync(cells.get("lqg"))
         if zn and ln is not None:
             ok = "met" if ln <= LQG_TARGET * zn else "NOT met"
+            lin = cells["zero"]["result"]["per_episode"]["linear_growth_rate"]
+            n_un = sum(1 for g in lin if g is not None and g > 0)
             out.append(f"- {case}: LQG non-synchronous RMS = {ln / zn:.3g}x uncontrolled "
-                       f"(target <= {LQG_TARGET}x): {ok}.")
+                       f"(target <= {LQG_TARGET}x): {ok} ({n_un} of {len(lin)} episodes "
+                       "linearly unstable uncontrolled; in a stable one the uncontrolled "
+                       "residual is the decaying initial perturbation).")
         out += _ppo_vs_velocity(case, cells)
     return [*out, ""]
 
