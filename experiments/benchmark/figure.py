@@ -12,7 +12,8 @@ uncontrolled vibration to grow from its 0.1 um perturbation to its limit cycle).
   and its last 0.2 s (thick), one panel per controller, each on its own scale (the title
   gives the peak radial amplitude);
 - bottom left/centre: the amplitude spectrum (Hann window, um) of the x displacement at 2#
-  and at 3# over the last half of the episode, all controllers overlaid (log scale);
+  and at 3# over the last half of the episode, all controllers overlaid (log scale), the
+  1x LP and 1x HP lines marked;
 - bottom right: the windowed RMS (0.05 s windows) of the non-synchronous residual over
   time, all controllers (log scale): growth, limit cycle or suppression.
 
@@ -45,10 +46,10 @@ SECONDS = 4.0  # s: episode length of the figure
 
 
 def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
-           agents: Sequence[str] = FIGURE_AGENTS) -> tuple[dict[str, EpisodeTrace],
-                                                         dict[str, str]]:
+           agents: Sequence[str] = FIGURE_AGENTS
+           ) -> tuple[dict[str, EpisodeTrace], dict[str, str], dict[str, float]]:
     """One episode of ``seconds`` s per agent on the unstable default case; also the
-    agents left out (name -> reason)."""
+    agents left out (name -> reason) and the 1x LP / 1x HP frequencies (Hz)."""
     import gymnasium as gym
 
     import dualrotor_gym  # noqa: F401  (registers the envs)
@@ -57,10 +58,12 @@ def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
     s0 = episode_seeds(seed, 1)[0]
     out: dict[str, EpisodeTrace] = {}
     missing: dict[str, str] = {}
+    orders: dict[str, float] = {}
     for name in agents:
         env = gym.make(ENV_ID, **dict(env_kwargs))
         u: Any = env.unwrapped
         steps = max(1, round(seconds / u.control_dt))
+        orders = {"1x LP": u.w_op[0] / (2 * np.pi), "1x HP": u.w_op[1] / (2 * np.pi)}
         env.close()
         env = gym.make(ENV_ID, max_episode_steps=steps, **dict(env_kwargs))
         try:
@@ -70,7 +73,7 @@ def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
             missing[name] = f"{type(exc).__name__}: {exc}"
         finally:
             env.close()
-    return out, missing
+    return out, missing, orders
 
 
 def _windowed_rms(tr: EpisodeTrace) -> tuple[np.ndarray, np.ndarray]:
@@ -83,8 +86,10 @@ def _windowed_rms(tr: EpisodeTrace) -> tuple[np.ndarray, np.ndarray]:
     return tr.t[: m * k].reshape(m, k).mean(axis=1), np.sqrt(np.nanmean(e * e, axis=1))
 
 
-def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int) -> Any:
-    """The figure (module notes) of the traces ``tr`` (agent name -> trace)."""
+def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int,
+         orders: Mapping[str, float] | None = None) -> Any:
+    """The figure (module notes) of the traces ``tr`` (agent name -> trace); ``orders``
+    (label -> Hz) are marked on the spectra."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,6 +127,10 @@ def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int) 
             keep = (f > 0) & (f <= 400.0)
             ax.semilogy(f[keep], np.maximum(um * a[keep], floor), lw=0.8, color=f"C{j}",
                         label=LABELS.get(name, name))
+        for k, (label, f_hz) in enumerate((orders or {}).items()):
+            ax.axvline(f_hz, color="0.5", lw=0.6, ls="--")
+            ax.text(f_hz, 0.97 - 0.06 * k, f" {label}", transform=ax.get_xaxis_transform(),
+                    fontsize=7, va="top", color="0.3")
         ax.set(xlabel="frequency (Hz)", ylabel=f"amplitude of x at {sup} (um)",
                title=f"spectrum at {sup}, last half of the episode")
         ax.legend(fontsize=8)
@@ -166,8 +175,8 @@ def make_figure(env_kwargs: Mapping[str, Any], seed: int = 0, out: Path = FIGURE
     out (name -> reason) and :func:`summary` of the episodes."""
     import matplotlib.pyplot as plt
 
-    tr, missing = traces(env_kwargs, seed, seconds)
-    fig = plot(tr, missing, seed)
+    tr, missing, orders = traces(env_kwargs, seed, seconds)
+    fig = plot(tr, missing, seed, orders)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "benchmark_unstable.png"
     fig.savefig(path, dpi=120)
