@@ -1,7 +1,7 @@
 """Benchmark: steps per second of ``DualRotorSeal-v0`` against Gymnasium's ``Pendulum-v1``.
 
 Run: ``python experiments/bench_env.py [--steps 20000] [--model reduced|full]
-[--vec-envs 16 64 256] [--vec-steps 200]``.
+[--vec-envs 16 64 256] [--vec-steps 200] [--speed-steps 2000]``.
 
 Both environments are made with ``gymnasium.make`` (so both carry the same default
 wrappers: TimeLimit, OrderEnforcing, PassiveEnvChecker), stepped with random actions drawn
@@ -17,6 +17,10 @@ thread count, BLAS still at one thread) and the serial one: total env-steps
 20 warm-up steps), and the same rate with the resets amortised (``num_envs`` resets per
 ``max_episode_steps`` steps, each at the measured cost per env of the initial
 ``reset(seed=...)``), both against Pendulum-v1's single-env rate (target: >= 1x).
+
+``DualRotorSealSpeed-v0`` (varying speeds: one LU factorisation per substep) is timed the
+same way as the single env over ``--speed-steps`` steps (0: skipped), with ``band="none"``
+so that its resets (every 4000 steps, else a 9-speed eigenvalue scan) do not dominate.
 """
 
 from __future__ import annotations
@@ -87,6 +91,7 @@ def main() -> None:
     ap.add_argument("--model", choices=("reduced", "full"), default="reduced")
     ap.add_argument("--vec-envs", type=int, nargs="*", default=[16, 64, 256])
     ap.add_argument("--vec-steps", type=int, default=200)
+    ap.add_argument("--speed-steps", type=int, default=2000)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     vec: dict[str, dict[str, float]] = {}
@@ -94,6 +99,9 @@ def main() -> None:
         ours_env = gym.make("DualRotorSeal-v0", model=args.model, k_s=1e7)
         ours = steps_per_second(ours_env, args.steps)
         pend = steps_per_second(gym.make("Pendulum-v1"), args.steps)
+        speed = (steps_per_second(gym.make("DualRotorSealSpeed-v0", model=args.model,
+                                           k_s=1e7, band="none"), args.speed_steps)
+                 if args.speed_steps > 0 else float("nan"))
     # one BLAS thread here too, but numba's (OpenMP) threads left to prange
     with threadpool_limits(1, user_api="blas"):
         for n in args.vec_envs:
@@ -106,7 +114,8 @@ def main() -> None:
     out = {"DualRotorSeal-v0_steps_per_s": ours, "Pendulum-v1_steps_per_s": pend,
            "ratio": ours / pend, "target_ratio": 0.2, "model": args.model,
            "simulated_s_per_wall_s": ours * control_dt,
-           "numba_threads": numba.get_num_threads(), "vector": vec}
+           "numba_threads": numba.get_num_threads(), "vector": vec,
+           "DualRotorSealSpeed-v0_steps_per_s": speed}
     if args.json:
         print(json.dumps(out))
         return
@@ -114,6 +123,8 @@ def main() -> None:
           f"({ours * control_dt:.2f} simulated s per wall s)")
     print(f"Pendulum-v1:                        {pend:9.0f} steps/s")
     print(f"ratio: {ours / pend:.3f} (target >= 0.2)")
+    print(f"DualRotorSealSpeed-v0:              {speed:9.0f} steps/s "
+          f"(x{speed / pend:.3f} Pendulum-v1)")
     print(f"vector env ({numba.get_num_threads()} numba threads for 'parallel'; env-steps/s, "
           "ratios to Pendulum-v1 and to the single env; resets amortised in the last column)")
     for key, r in vec.items():

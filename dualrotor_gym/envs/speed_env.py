@@ -6,6 +6,7 @@ import math
 from typing import Any, SupportsFloat, cast
 
 import numpy as np
+import scipy.linalg as sla
 from gymnasium import spaces
 from numpy.typing import NDArray
 
@@ -44,6 +45,7 @@ class SpeedPlant(SealPlant):
         g_lp = m.G["LP"]
         self.mats = (_f64(m.M), _f64(m.C), _f64(m.K), _f64(g_lp),
                      _f64(m.G.get("HP", np.zeros_like(g_lp))))
+        self.M_lu = sla.lu_factor(m.M)  # M's LU, once: restart_acceleration solves with it
         self.speed = np.array(self.w, dtype=np.float64)
         self.rate = np.zeros(2)
         self.rate_prev = np.zeros(2)
@@ -56,7 +58,7 @@ class SpeedPlant(SealPlant):
 
     def restart_acceleration(self) -> None:
         """``a = M^-1 (F - D v - K_eff q)`` at the speeds now and the rates ``self.rate``."""
-        M, C, K, g_lp, g_hp = self.mats
+        _, C, K, g_lp, g_hp = self.mats
         w, wd = self.speed, self.rate
         f = self.act_rows.T @ self.f_act
         for u, rx, ry in zip(self.unbalance, self.unb_rows_x, self.unb_rows_y, strict=True):
@@ -65,9 +67,10 @@ class SpeedPlant(SealPlant):
             f += rx * fx + ry * fy
         f += self.Ts.T @ seal_load(self.Ts @ self.q, self.Ts @ self.v, float(w[0]),
                                    float(w[1]), self.params)
-        D = C + w[0] * g_lp + w[1] * g_hp
-        K_eff = K + wd[0] * g_lp + wd[1] * g_hp
-        self.a[:] = np.linalg.solve(M, f - D @ self.v - K_eff @ self.q)
+        q, v = self.q, self.v  # D v and K_eff q as matrix-vector products (no n x n sums)
+        dv = C @ v + w[0] * (g_lp @ v) + w[1] * (g_hp @ v)
+        kq = K @ q + wd[0] * (g_lp @ q) + wd[1] * (g_hp @ q)
+        self.a[:] = sla.lu_solve(self.M_lu, f - dv - kq, check_finite=False)
 
     def advance(self) -> int:
         """One control step at rates ``self.rate`` with forces ``self.u_cmd``; a status."""
