@@ -16,8 +16,12 @@ Noise model (documented design choices, not the env's truth):
 - measurement: white, std ``max(env.sensor_noise, noise_floor)`` m per channel; the floor
   (default 1e-8 m, the resolution class of an eddy-current probe) keeps the filter finite
   when the env is noise-free (its default);
-- process: white forces, held over each step, of std ``force_std`` N at the 8 seal DOFs
-  (the seal is the uncertain, nonlinear part of the model) and at the actuated DOFs;
+- process: white forces, held over each step, of std ``force_std`` N (default 0.1) on the
+  4 seal translation DOFs (the seal is the uncertain, nonlinear part of the model) and on
+  the actuated DOFs. Smaller is a slower filter that lets less sensor noise into the
+  forces: with 1e-8 m sensor noise an episode's non-synchronous RMS was 0.65x the
+  uncontrolled one at 1 N, 0.29x at 0.1 N (noise-free: 0.17x both); the robustness to a
+  mismatched seal (k_s 1e7..8e7, mu 0.3..0.5 against a 5e7 / 0.3 design) was the same;
 - disturbance: a random walk of each harmonic's phasor, std ``harmonic_std`` m per step
   (lets the filter follow the unbalance response as the control shifts it).
 
@@ -70,7 +74,7 @@ from dualrotor_gym.model.linear import discretize, state_space
 #: default floor of the measurement-noise std, m
 NOISE_FLOOR = 1e-8
 #: default process force std (seal and actuator DOFs), N
-FORCE_STD = 1.0
+FORCE_STD = 0.1
 #: default random-walk std of the unbalance harmonics, m per control step
 HARMONIC_STD = 1e-9
 #: default prior std of each unbalance harmonic phasor component at an episode start, m
