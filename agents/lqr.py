@@ -46,9 +46,12 @@ def lqr_weights(dm: DesignModel, y_ref: float = Y_REF, e_ref: float = E_REF,
     ``x'Qx = |y|^2 / y_ref^2 + 2 E / e_ref``: the sensed support displacements ``y`` (m)
     in units of ``y_ref`` (m), plus the structure's mechanical energy ``E`` (J,
     :func:`agents._design.energy_weight`; positive definite, so every mode is weighted and
-    the Riccati equation has a stabilising solution) in units of ``e_ref`` (J; the default
-    1e-4 J is about 30 times the energy of the ~59 Hz fan mode at 1 um, so the energy term
-    mostly regularises). ``a'Ra = r_weight |a|^2`` with ``a`` the action (force /
+    the Riccati equation has a stabilising solution) in units of ``e_ref`` (J). The
+    seal's ~59 Hz fan mode at 1 um peak sensed amplitude holds ~6.4e-4 J, so with the
+    defaults its energy term is ~10x its displacement term: the energy sets the weight
+    of every mode, the sensed displacement adds emphasis on what the sensors (and the
+    reward) see. A 10x smaller ``y_ref`` made the LQG diverge in the nonlinear env (model
+    mismatch at high gain). ``a'Ra = r_weight |a|^2`` with ``a`` the action (force /
     force_limit): full force on one actuator costs as much as ``y_ref`` of displacement
     at one sensor when ``r_weight = 1``.
     """
