@@ -50,10 +50,11 @@ def lqr_weights(dm: DesignModel, y_ref: float = Y_REF, e_ref: float = E_REF,
     seal's ~59 Hz fan mode at 1 um peak sensed amplitude holds ~6.4e-4 J, so with the
     defaults its energy term is ~10x its displacement term: the energy sets the weight
     of every mode, the sensed displacement adds emphasis on what the sensors (and the
-    reward) see. A 10x smaller ``y_ref`` made the LQG diverge in the nonlinear env (model
-    mismatch at high gain). ``a'Ra = r_weight |a|^2`` with ``a`` the action (force /
-    force_limit): full force on one actuator costs as much as ``y_ref`` of displacement
-    at one sensor when ``r_weight = 1``.
+    reward) see. A 10x smaller ``y_ref`` made the LQG worse than no control in the
+    nonlinear env (16x the non-synchronous RMS, 5 % of the actions saturated).
+    ``a'Ra = r_weight |a|^2`` with ``a`` the action (force / force_limit): full force on
+    one actuator costs as much as ``y_ref`` of displacement at one sensor when
+    ``r_weight = 1``.
     """
     for name, val in (("y_ref", y_ref), ("e_ref", e_ref), ("r_weight", r_weight)):
         if not (np.isfinite(val) and val > 0):
