@@ -11,7 +11,12 @@ from dualrotor_gym.model.assembly import RotorSystem, assemble
 from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
 from dualrotor_gym.model.integrate import simulate
 from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import ReducedModel, default_retained_dofs, reduce_model
+from dualrotor_gym.model.reduction import (
+    ReducedModel,
+    canonical_modes,
+    default_retained_dofs,
+    reduce_model,
+)
 from dualrotor_gym.model.seal import SealForce, SealParams
 
 
@@ -70,7 +75,9 @@ def test_frequencies_converge_to_full(system: RotorSystem) -> None:
 
 def test_full_basis_reproduces_the_full_model() -> None:
     small = assemble()
-    rom = reduce_model(small, small.n_dof - 1)  # with the static shapes: a complete basis
+    # with the static shapes a complete basis (n_dof - 1 modes cut the last x/y pair: warned)
+    with pytest.warns(RuntimeWarning, match="splits a pair"):
+        rom = reduce_model(small, small.n_dof - 1)
     wl, wh = 800.0, 1000.0
     f_full = _eig_hz(small.M, small.K, small.damping(wl, wh))[:20]
     f_rom = _eig_hz(rom.M, rom.K, rom.damping(wl, wh))[:20]
@@ -98,4 +105,45 @@ def test_reduce_errors(system: RotorSystem) -> None:
         reduce_model(system, 0)
     with pytest.raises(ParameterError, match="retained_dofs must lie in"):
         reduce_model(system, 5, retained_dofs=np.array([10**6]))
-    assert isinstance(reduce_model(system, 5), ReducedModel)
+    assert isinstance(reduce_model(system, 6), ReducedModel)
+
+
+def test_canonical_modes_do_not_depend_on_the_pair_basis(system: RotorSystem) -> None:
+    # the default rotor (isotropic bearings) has every undamped mode twice: any rotation of
+    # a pair is an equally valid LAPACK answer; the canonical orientation must undo it
+    lam, phi = sla.eigh(system.K, system.M, subset_by_index=[0, 11])
+    rel = np.abs(np.diff(lam)[::2]) / lam[1::2]
+    assert np.all(rel < 1e-9)  # exact pairs, so the test exercises 2 x 2 clusters
+    rng = np.random.default_rng(3)
+    rotated = phi.copy()
+    for i in range(0, 12, 2):
+        a = rng.uniform(0, 2 * np.pi)
+        flip = rng.choice([-1.0, 1.0])
+        rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ np.diag([1, flip])
+        rotated[:, i:i + 2] = phi[:, i:i + 2] @ rot
+    c0 = canonical_modes(lam, phi, system.M)
+    c1 = canonical_modes(lam, rotated, system.M)
+    # unique up to round-off: |phi| ~ 10 (mass-normalised, 1/sqrt(kg)), QR of a 2 x 2
+    # well-conditioned matrix loses nothing: 1e-9 relative covers the eigh round-off
+    np.testing.assert_allclose(c1, c0, atol=1e-9 * np.abs(c0).max())
+    # still M-orthonormal eigenvectors with the same eigenvalues
+    np.testing.assert_allclose(c0.T @ system.M @ c0, np.eye(12), atol=1e-10)
+    np.testing.assert_allclose(c0.T @ system.K @ c0, np.diag(lam), rtol=0,
+                               atol=1e-9 * lam.max())
+
+
+def test_reduced_basis_is_the_same_for_any_blas_thread_count(system: RotorSystem) -> None:
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):
+        t1 = reduce_model(system, 20).T
+    with threadpool_limits(2):
+        t2 = reduce_model(system, 20).T
+    # before the canonical orientation the two differed by O(|T|) (rotated x/y pairs);
+    # now only round-off remains (observed ~1e-10 relative for 60 modes)
+    np.testing.assert_allclose(t2, t1, atol=1e-8 * np.abs(t1).max())
+
+
+def test_odd_mode_count_splitting_a_pair_warns(system: RotorSystem) -> None:
+    with pytest.warns(RuntimeWarning, match="splits a pair"):
+        reduce_model(system, 7)

@@ -19,7 +19,7 @@ from dualrotor_gym.model import _env_kernels as _ek
 from dualrotor_gym.model.assembly import RotorSystem, assemble
 from dualrotor_gym.model.excitation import DEFAULT_MODEL_UNBALANCE, Unbalance
 from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import ReducedModel, reduce_model
+from dualrotor_gym.model.reduction import ReducedModel, canonical_modes, reduce_model
 from dualrotor_gym.model.seal import SealParams
 
 OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
@@ -312,7 +312,10 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             k = min(20, m.M.shape[0] - 1)
             lam, phi = sla.eigh(m.K, m.M, subset_by_index=[0, k - 1])
             T = getattr(m, "T", None)
-            self._modes = (np.sqrt(np.maximum(lam, 0.0)), phi if T is None else T @ phi)
+            # physical shapes in a canonical orientation of each x/y pair: the same draw
+            # gives the same kick on every machine (LAPACK's pairs depend on round-off)
+            shapes = canonical_modes(lam, phi if T is None else T @ phi, self.system.M)
+            self._modes = (np.sqrt(np.maximum(lam, 0.0)), shapes)
         om, phi = self._modes
         c, d = rng.normal(size=om.size), rng.normal(size=om.size)
         dq, dv = phi @ c, phi @ (om * d)

@@ -5,7 +5,9 @@ non-rotating, seal-free system (``K phi = w^2 M phi``) and, for every retained D
 sensors, actuators), the static deflection under a unit load there (``K^-1 e_j``): the
 "static correction" that restores the local flexibility modal truncation loses, so the
 seal's stiff local loads and the supports' responses stay accurate. The combined basis is
-re-orthonormalised (M-orthonormal, diagonal ``T'KT``) by a small generalised eigenproblem.
+re-orthonormalised (M-orthonormal, diagonal ``T'KT``) by a small generalised eigenproblem,
+and the columns of each pair of equal frequencies (x and y planes) put in a canonical
+orientation (:func:`canonical_modes`), so that ``T`` is the same on every machine.
 
 Every matrix is the Galerkin projection of the full one, ``M_r = T' M T`` etc., including
 each rotor's gyroscopic matrix, so the reduced model keeps symmetry, skew-symmetry and
@@ -16,6 +18,7 @@ dissipation, and its equation of motion reads like the full one::
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,6 +81,66 @@ def default_retained_dofs(system: RotorSystem) -> NDArray[np.intp]:
     return np.unique(np.array(dofs, dtype=np.intp))
 
 
+#: relative eigenvalue difference below which modes count as one degenerate cluster
+DEGENERATE_RTOL = 1e-9
+
+
+def _clusters(lam: Array, rtol: float) -> list[tuple[int, int]]:
+    """``[i, j)`` index ranges of consecutive (sorted) eigenvalues equal to ``rtol``."""
+    out, i, k = [], 0, lam.size
+    while i < k:
+        j = i + 1
+        while j < k and abs(lam[j] - lam[i]) <= rtol * max(abs(lam[i]), abs(lam[j])):
+            j += 1
+        out.append((i, j))
+        i = j
+    return out
+
+
+def canonical_modes(lam: Array, phi: Array, M: Array, rtol: float = DEGENERATE_RTOL) -> Array:
+    """Eigenvectors in a canonical, reproducible orientation.
+
+    An axisymmetric rotor on isotropic bearings has every undamped mode twice (the x and y
+    planes), and LAPACK returns an arbitrary orthonormal pair for each: which one depends
+    on round-off, e.g. on the number of BLAS threads. Anything drawn in modal coordinates
+    (a seeded perturbation, a modal state) then differs between machines although the
+    physics does not. Here each cluster ``V`` (n x k) of eigenvalues equal to ``rtol``
+    (relative) is rotated to ``V Q``, with ``Q`` the orthogonal factor of the QR
+    decomposition of ``W = V' M R`` (``R``: fixed pseudo-random reference vectors, seed 0)
+    and the signs chosen so that ``diag(Q' W) > 0``. Any M-orthonormal basis ``V O`` of
+    the same cluster gives the same result, so it is unique (up to round-off, for ``W``
+    non-singular: true with probability one for the random reference). Singletons get a
+    sign convention only.
+
+    Parameters
+    ----------
+    lam : ndarray, shape (k,)
+        Eigenvalues in ascending order (any unit, e.g. rad^2/s^2).
+    phi : ndarray, shape (n, k)
+        M-orthonormal eigenvectors (columns).
+    M : ndarray, shape (n, n)
+        Mass matrix of the eigenproblem.
+    rtol : float
+        Relative tolerance of "equal" eigenvalues.
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+        The same eigenvectors (the same span per cluster), canonically oriented.
+    """
+    lam = np.asarray(lam, dtype=np.float64)
+    phi = np.asarray(phi, dtype=np.float64)
+    out = phi.copy()
+    n = phi.shape[0]
+    for i, j in _clusters(lam, rtol):
+        ref = np.random.default_rng(0).standard_normal((n, j - i))
+        V = phi[:, i:j]
+        Q, R = np.linalg.qr(V.T @ (M @ ref))
+        sign = np.where(np.diag(R) < 0, -1.0, 1.0)
+        out[:, i:j] = V @ (Q * sign)
+    return out
+
+
 def reduce_model(system: RotorSystem, n_modes: int,
                  retained_dofs: NDArray[np.intp] | None = None) -> ReducedModel:
     """Build the reduced model.
@@ -104,7 +167,13 @@ def reduce_model(system: RotorSystem, n_modes: int,
     except np.linalg.LinAlgError:
         raise ParameterError("reduce_model needs K positive definite: the rotors must be "
                              "supported (a free rotor has rigid-body modes)") from None
-    _, phi = sla.eigh(system.K, system.M, subset_by_index=[0, n_modes - 1])
+    lam, phi = sla.eigh(system.K, system.M, subset_by_index=[0, min(n_modes, n - 1)])
+    if n_modes < n and _clusters(lam[n_modes - 1:], DEGENERATE_RTOL)[0][1] > 1:
+        warnings.warn(f"n_modes = {n_modes} splits a pair of equal frequencies (modes "
+                      f"{n_modes} and {n_modes + 1}): the reduced model's span then depends "
+                      "on round-off; use an even count on an isotropic rotor",
+                      RuntimeWarning, stacklevel=2)
+    phi = phi[:, :n_modes]
     unit = np.zeros((n, dofs.size))
     unit[dofs, np.arange(dofs.size)] = 1.0
     psi = sla.cho_solve(cho_k, unit)
@@ -113,8 +182,8 @@ def reduce_model(system: RotorSystem, n_modes: int,
     basis, _ = np.linalg.qr(basis)
     m_r = basis.T @ system.M @ basis
     k_r = basis.T @ system.K @ basis
-    _, x = sla.eigh(0.5 * (k_r + k_r.T), 0.5 * (m_r + m_r.T))
-    T = basis @ x
+    lam_r, x = sla.eigh(0.5 * (k_r + k_r.T), 0.5 * (m_r + m_r.T))
+    T = canonical_modes(lam_r, basis @ x, system.M)
     T.setflags(write=False)
 
     def proj(a: Array) -> Array:
