@@ -55,8 +55,9 @@ from dualrotor_gym.model._integrate_kernels import (
 from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
 
 __all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "contact_state",
-           "env_step", "env_substeps", "lu_small", "lu_solve_small", "newmark_predictor",
-           "seal_substep", "step_stats", "substep_forces", "track_orders"]
+           "env_step", "env_substeps", "linear_part", "lu_small", "lu_solve_small",
+           "newmark_predictor", "seal_substep", "seal_workspace", "step_outputs", "step_stats",
+           "substep_forces", "track_orders"]
 
 
 @njit(cache=True)
@@ -234,31 +235,36 @@ def env_substeps(
     tmp = np.empty(n)
     fx = np.empty(unb_mag.shape[0])
     fy = np.empty(unb_mag.shape[0])
-    w8 = np.empty((6, 8))
-    m8 = np.empty((4, 8, 8))
-    piv = np.empty(8, dtype=np.int64)
+    w8, m8, piv = seal_workspace()
     for _ in range(n_sub):
         substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, f_act,
                        u_cmd, lag)
         newmark_predictor(h, q, v, a, alpha, beta)
-        np.dot(JiM, alpha, q_lin)
-        np.dot(JiD, beta, tmp)
-        for j in range(n):
-            q_lin[j] -= tmp[j]
-        _add_cols(ZuxT, fx, q_lin)
-        _add_cols(ZuyT, fy, q_lin)
-        _add_cols(ZaT, f_act, q_lin)
+        linear_part(JiM, JiD, ZuxT, ZuyT, ZaT, alpha, beta, fx, fy, f_act, q_lin, tmp)
         code = seal_substep(
             q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
             k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
             newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv)
         if code != OK:
             return code
+    step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal)
+    return OK
+
+
+@njit(cache=True)
+def seal_workspace():
+    """Workspace ``(w8, m8, piv)`` of :func:`seal_substep`."""
+    return np.empty((6, 8)), np.empty((4, 8, 8)), np.empty(8, dtype=np.int64)
+
+
+@njit(cache=True)
+def step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal):
+    """After the last substep: monitored DOFs and rates into ``out_y, out_yd``, the seal
+    DOFs (``w8[0]`` of :func:`seal_substep`) into ``out_seal``."""
     _gemv(sens_rows, q, out_y, False)
     _gemv(sens_rows, v, out_yd, False)
     for i in range(8):
         out_seal[i] = w8[0, i]
-    return OK
 
 
 @njit(cache=True)
@@ -276,6 +282,20 @@ def substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, 
         fy[i] = unb_mag[i] * wk * wk * math.sin(ang)
     for i in range(f_act.shape[0]):
         f_act[i] += lag * (u_cmd[i] - f_act[i])
+
+
+@njit(cache=True)
+def linear_part(A, B, Px, Py, Pa, alpha, beta, fx, fy, f_act, out, tmp):
+    """``out = A alpha - B beta + Px' fx + Py' fy + Pa' f_act`` (``tmp``: workspace (n,)):
+    ``q_lin`` with ``A, B = J^-1 M, J^-1 D`` and the ``J^-1``-weighted load rows, or the
+    right-hand side of the step equation with ``A, B = M, D`` and the load rows."""
+    np.dot(A, alpha, out)
+    np.dot(B, beta, tmp)
+    for j in range(out.shape[0]):
+        out[j] -= tmp[j]
+    _add_cols(Px, fx, out)
+    _add_cols(Py, fy, out)
+    _add_cols(Pa, f_act, out)
 
 
 @njit(cache=True)

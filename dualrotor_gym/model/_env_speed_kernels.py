@@ -42,10 +42,11 @@ from dualrotor_gym.model._env_kernels import (
     BETA,
     GAMMA,
     OK,
-    _add_cols,
-    _gemv,
+    linear_part,
     newmark_predictor,
     seal_substep,
+    seal_workspace,
+    step_outputs,
     step_stats,
     substep_forces,
 )
@@ -100,9 +101,7 @@ def speed_env_step(
     q_lin = np.empty(n)
     ZT = np.empty((8, n))
     TsZ = np.empty((8, 8))
-    w8 = np.empty((6, 8))
-    m8 = np.empty((4, 8, 8))
-    piv = np.empty(8, dtype=np.int64)
+    w8, m8, piv = seal_workspace()
     for _ in range(n_sub):
         w_lp = w[0] + h * wd[0]
         w_hp = w[1] + h * wd[1]
@@ -123,13 +122,7 @@ def speed_env_step(
         substep_forces(h, w_lp, w_hp, theta, mag_eff, phase_eff, unb_rotor, fx, fy, f_act,
                        u_cmd, lag)
         newmark_predictor(h, q, v, a, alpha, beta)
-        np.dot(M, alpha, rhs)
-        np.dot(D, beta, tmp)
-        for j in range(n):
-            rhs[j] -= tmp[j]
-        _add_cols(Ux, fx, rhs)
-        _add_cols(Uy, fy, rhs)
-        _add_cols(Ar, f_act, rhs)
+        linear_part(M, D, Ux, Uy, Ar, alpha, beta, fx, fy, f_act, rhs, tmp)
         for i in range(n):
             B[i, 0] = rhs[i]
             for j in range(8):
@@ -153,10 +146,7 @@ def speed_env_step(
         w[1] = w_hp
         if code != OK:
             return code
-    _gemv(sens_rows, q, out_y, False)
-    _gemv(sens_rows, v, out_yd, False)
-    for i in range(8):
-        out_seal[i] = w8[0, i]
+    step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal)
     step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign, face_offset,
                stats)
     return OK
