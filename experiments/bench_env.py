@@ -8,6 +8,13 @@ wrappers: TimeLimit, OrderEnforcing, PassiveEnvChecker), stepped with random act
 beforehand (seeded), reset whenever an episode ends (resets are included in the time), in
 one process with one BLAS (and OpenMP) thread. Prints steps/s of each, the ratio (target:
 >= 0.2), and simulated seconds per wall second of ours. No timing is asserted anywhere.
+On a shared, loaded machine ``--repeat k`` reports the best of ``k`` runs of every figure
+(ours and Pendulum-v1 alternating, so both see the same load). There the ``parallel``
+figures depend on numba's threading layer: with OpenMP (``omp``, numba's first choice)
+every parallel launch waited ~8 ms for its second thread when both cores were busy with
+other processes (a fixed cost per step: ~2,000 env-steps/s at 16 envs), ``workqueue``
+did not (``--threading-layer workqueue``; the layer is process-wide, so the env does not
+set it).
 
 The native vector env (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``,
 :class:`dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv`) is timed in the same run at
@@ -92,26 +99,39 @@ def main() -> None:
     ap.add_argument("--vec-envs", type=int, nargs="*", default=[16, 64, 256])
     ap.add_argument("--vec-steps", type=int, default=200)
     ap.add_argument("--speed-steps", type=int, default=2000)
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="best of this many runs of every measurement (interleaved)")
+    ap.add_argument("--threading-layer", choices=("default", "omp", "tbb", "workqueue"),
+                    default="default",
+                    help="numba's threading layer for 'parallel' (see the module notes)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
+    if args.threading_layer != "default":  # before the first parallel launch
+        numba.config.THREADING_LAYER = args.threading_layer  # type: ignore[attr-defined]
     vec: dict[str, dict[str, float]] = {}
+    ours = pend = speed = 0.0
     with threadpool_limits(1):
         ours_env = gym.make("DualRotorSeal-v0", model=args.model, k_s=1e7)
-        ours = steps_per_second(ours_env, args.steps)
-        pend = steps_per_second(gym.make("Pendulum-v1"), args.steps)
-        speed = (steps_per_second(gym.make("DualRotorSealSpeed-v0", model=args.model,
-                                           k_s=1e7, band="none"), args.speed_steps)
-                 if args.speed_steps > 0 else float("nan"))
+        pend_env = gym.make("Pendulum-v1")
+        speed_env = gym.make("DualRotorSealSpeed-v0", model=args.model, k_s=1e7, band="none")
+        for _ in range(args.repeat):  # ours and the yardstick alternate: same load on both
+            ours = max(ours, steps_per_second(ours_env, args.steps))
+            pend = max(pend, steps_per_second(pend_env, args.steps))
+            if args.speed_steps > 0:
+                speed = max(speed, steps_per_second(speed_env, args.speed_steps))
+    speed = speed if args.speed_steps > 0 else float("nan")
     # one BLAS thread here too, but numba's (OpenMP) threads left to prange
     with threadpool_limits(1, user_api="blas"):
         for n in args.vec_envs:
             for par in (True, False):
-                r = vector_steps_per_second(n, args.vec_steps, par, args.model)
+                r = max((vector_steps_per_second(n, args.vec_steps, par, args.model)
+                         for _ in range(args.repeat)), key=lambda d: d["steps_per_s"])
                 r["ratio_to_pendulum"] = r["steps_per_s"] / pend
                 r["ratio_to_single"] = r["steps_per_s"] / ours
                 vec[f"{n}_{'parallel' if par else 'serial'}"] = r
     control_dt = ours_env.unwrapped.control_dt  # type: ignore[attr-defined]
-    out = {"DualRotorSeal-v0_steps_per_s": ours, "Pendulum-v1_steps_per_s": pend,
+    out = {"threading_layer": numba.threading_layer() if vec else "unused",
+           "DualRotorSeal-v0_steps_per_s": ours, "Pendulum-v1_steps_per_s": pend,
            "ratio": ours / pend, "target_ratio": 0.2, "model": args.model,
            "simulated_s_per_wall_s": ours * control_dt,
            "numba_threads": numba.get_num_threads(), "vector": vec,
@@ -125,7 +145,8 @@ def main() -> None:
     print(f"ratio: {ours / pend:.3f} (target >= 0.2)")
     print(f"DualRotorSealSpeed-v0:              {speed:9.0f} steps/s "
           f"(x{speed / pend:.3f} Pendulum-v1)")
-    print(f"vector env ({numba.get_num_threads()} numba threads for 'parallel'; env-steps/s, "
+    print(f"vector env ({numba.get_num_threads()} numba threads for 'parallel', layer "
+          f"{out['threading_layer']}; env-steps/s, "
           "ratios to Pendulum-v1 and to the single env; resets amortised in the last column)")
     for key, r in vec.items():
         n, mode = key.split("_")
