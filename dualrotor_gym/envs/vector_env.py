@@ -57,9 +57,11 @@ class DualRotorSealVectorEnv(VectorEnv):
         or ``NUMBA_NUM_THREADS`` set how many). Same results either way. Off by default:
         on the 2-core development machine it gave up to 2x the serial rate at 64-256 envs,
         but erratically (with numba's OpenMP layer the same run has dropped to ~2,000
-        env-steps/s, 10x below serial, at 16 envs; ``NUMBA_THREADING_LAYER=workqueue`` or
-        ``OMP_WAIT_POLICY=passive`` looked steadier). Time it on the target machine with
-        ``experiments/bench_env.py``.
+        env-steps/s, 10x below serial, at 16 envs: each launch waited ~8 ms for its second
+        thread while both cores were busy with other processes;
+        ``NUMBA_THREADING_LAYER=workqueue`` did not, and gave about the serial rate there).
+        Time it on the target machine with ``experiments/bench_env.py``
+        (``--threading-layer``).
     **kwargs
         The arguments of :class:`~dualrotor_gym.envs.seal_env.DualRotorSealEnv` (seal
         ranges, actuators, sensors, weights, model, ...), the same for every rotor;
