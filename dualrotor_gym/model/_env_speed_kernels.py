@@ -25,10 +25,12 @@ tracker and the reward statistics follow the last substep
 - the spin angles pre-shifted by ``h (w_old - w_new) / 2``, so that the routine's
   ``th += h w_new`` gives the trapezoidal ``th += h (w_old + w_new) / 2``.
 
-Cost: one n x n LU factorisation with 9 solves per substep (the constant-speed kernel
-precomputes ``J^-1`` products once instead), n = 78 for the default 60-mode reduced
-model. (Before, each substep inverted ``J`` and formed ``J^-1 M`` and ``J^-1 D``: ~0.2 ms
-per substep, ~850 control steps/s on the 2-core machine.)
+Cost: one n x n LU factorisation with 9 solves per substep (~65 us for n = 78, the
+default 60-mode reduced model; the constant-speed kernel precomputes ``J^-1`` products
+once instead): ~1,000-2,000 control steps/s on the shared 2-core development machine.
+Before, each substep inverted ``J`` and formed ``J^-1 M`` and ``J^-1 D`` (~850 steps/s
+when quiet, 70-190 when loaded). The results agree with that version to ~1e-10 relative
+(Newton's tolerance), and with ``simulate()`` as before (tests/test_env_speed.py).
 """
 
 from __future__ import annotations
