@@ -32,6 +32,11 @@ order, so every sum is formed in the order of the plain row loops ``_gemv``: the
 result bit for bit) and the 8x8 factorisation is shared by both iterations
 (:func:`lu_small`, also bit for bit ``_solve_small``'s arithmetic).
 
+A substep is :func:`substep_forces`, :func:`newmark_predictor`, :func:`linear_part` (the
+seal-free solution ``q_lin``) and :func:`seal_substep` (Newton, state update, divergence
+check); :func:`step_outputs` and :func:`step_stats` close a control step. The varying-speed
+kernel (``_env_speed_kernels``) uses the same pieces with its own ``q_lin``.
+
 All arrays are float64 C-contiguous and writeable (``rows`` are dense basis rows, also for
 the full model, where they are rows of the identity); scalars are float64, int64 or bool.
 """
