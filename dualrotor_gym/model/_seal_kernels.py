@@ -76,10 +76,11 @@ def contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts):
 
 @njit(cache=True)
 def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
-          ang, wts, f, dfdq, dfdqd, want_jac):
+          ang, wts, G, dp, f, dfdq, dfdqd, want_jac):
     """Add one face's load (and its derivatives) in face coordinates ``qe, qde`` to f, dfdq, dfdqd.
 
-    ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here).
+    ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here);
+    ``ang, wts`` (``len(gl_x) + n_uniform``,) and ``G, dp`` (8,): workspace.
     """
     xL, yL, txL, tyL, xH, yH, txH, tyH = qe[0], qe[1], qe[2], qe[3], qe[4], qe[5], qe[6], qe[7]
     ex = xL - xH
@@ -98,8 +99,6 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
     m = z0 + sgn * c0
     n = contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts)
     kp = k_s / _TWO_PI  # N/m per radian of arc
-    G = np.empty(8)  # d(dz)/dq
-    dp = np.empty(8)
     for k in range(n):
         a = ang[k]
         w = wts[k]
@@ -131,7 +130,7 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
             f[5] -= w * (sgn * txL * p)
         if not want_jac:
             continue
-        G[0] = tyL
+        G[0] = tyL  # d(dz)/dq
         G[1] = -txL
         G[2] = YL
         G[3] = -XL
@@ -211,20 +210,54 @@ def _offset_matrix(d, T):
 @njit(cache=True)
 def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
                gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac):
-    """Sum the faces; ``out_k = -dF/dq`` and ``out_c = -dF/dqd`` when want_jac."""
+    """Sum the faces; ``out_k = -dF/dq`` and ``out_c = -dF/dqd`` when want_jac.
+
+    One face at offset 0 (the default) has ``T = I``: its load is accumulated directly in
+    ``out`` and the Jacobians negated in place, with the results of the general path. There
+    every sum of ``T q`` or ``T^T f`` adds exact zeros ``0*x_b`` to ``1*x_a``, starting from
+    ``+0.0``: the value ``x_a + 0.0``, which is ``x_a`` except that ``-0.0`` becomes
+    ``+0.0``. That is done here to ``q, qd`` too, as it matters: ``atan2`` of the face's
+    tilt (:func:`_face`) tells ``-0.0`` from ``+0.0``, which would move the quadrature
+    nodes by ``pi`` at zero tilt.
+    """
     nmax = gl_x.shape[0] + n_uniform
-    ang = np.empty(nmax)
-    wts = np.empty(nmax)
-    T = np.empty((8, 8))
-    qe = np.empty(8)
-    qde = np.empty(8)
-    f = np.empty(8)
-    fq = np.empty((8, 8))
-    fqd = np.empty((8, 8))
+    buf = np.empty(2 * nmax + 32)  # one allocation for all of the workspace
+    ang = buf[:nmax]
+    wts = buf[nmax:2 * nmax]
+    G = buf[2 * nmax:2 * nmax + 8]
+    dp = buf[2 * nmax + 8:2 * nmax + 16]
+    qe = buf[2 * nmax + 16:2 * nmax + 24]
+    qde = buf[2 * nmax + 24:]
     out[:] = 0.0
     if want_jac:
         out_k[:, :] = 0.0
         out_c[:, :] = 0.0
+    if face_sign.shape[0] == 1 and face_offset[0] == 0.0:
+        for a in range(8):
+            qe[a] = q[a] + 0.0
+            qde[a] = qd[a] + 0.0
+        _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[0], lateral, gl_x, gl_w,
+              n_uniform, ang, wts, G, dp, out, out_k, out_c, want_jac)
+        if want_jac:
+            for a in range(8):
+                for b in range(8):
+                    out_k[a, b] = 0.0 - out_k[a, b]
+                    out_c[a, b] = 0.0 - out_c[a, b]
+        return
+    _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts, G, dp,
+                     qe, qde)
+
+
+@njit(cache=True)
+def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts, G, dp,
+                     qe, qde):
+    """:func:`_seal_eval` for any faces, through ``T(d)``; ``out, out_k, out_c`` zeroed,
+    the rest: workspace."""
+    m8 = np.empty((3, 8, 8))
+    f = np.empty(8)
+    T, fq, fqd = m8[0], m8[1], m8[2]
     for i in range(face_sign.shape[0]):
         _offset_matrix(face_offset[i], T)
         for a in range(8):
@@ -239,7 +272,7 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
         fq[:, :] = 0.0
         fqd[:, :] = 0.0
         _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[i], lateral, gl_x, gl_w,
-              n_uniform, ang, wts, f, fq, fqd, want_jac)
+              n_uniform, ang, wts, G, dp, f, fq, fqd, want_jac)
         # generalised load on the nodes: T^T f; its Jacobian: T^T (df/dq_f) T
         for a in range(8):
             acc = 0.0
