@@ -25,7 +25,7 @@ growing episodes, which PPO's value loss copes with badly unscaled).
 
 Default env kwargs (those of the shipped policy): the train split's friction range (mu in
 [0.2, 0.35]), its stiffness range widened up to the benchmark's unstable case (k_s in
-[2e7, 5e7] N/m, log-uniform; growth ~-2.6 .. +4 1/s; the test split, mu >= 0.38, stays
+[2e7, 5e7] N/m, log-uniform; growth -2.6 .. +5.5 1/s; the test split, mu >= 0.38, stays
 disjoint), initial perturbations of 1e-7 .. 1e-6 m (instead of 1e-7: the self-excited
 part of the reward then stands out of the unbalance part and of the exploration noise's
 cost; the dynamics are nearly linear at these amplitudes, so a damping law learnt at 1e-6 m
@@ -97,7 +97,7 @@ class PPOConfig:
     action_scale : float
         Env action = policy action * ``action_scale``, in (0, 1] (default 0.1).
     learning_rate : float
-        Adam step size (default 3e-4), > 0.
+        Adam step size (default 1e-4), > 0.
     n_steps : int
         Rollout length per env per update (default 512); ``n_steps * n_envs`` samples.
     batch_size : int
@@ -108,7 +108,8 @@ class PPOConfig:
         Discount per step (default 0.998: horizon ~500 steps = 0.25 s, the e-folding time
         of a 4 1/s growth), in (0, 1].
     gae_lambda : float
-        GAE parameter (default 0.95), in [0, 1].
+        GAE parameter (default 0.99: the advantage looks ~80 steps ahead, more than one
+        period of the ~59 Hz mode), in [0, 1].
     clip_range : float
         PPO clip (default 0.2), > 0.
     ent_coef, vf_coef : float
@@ -119,7 +120,10 @@ class PPOConfig:
         Initial log std of the Gaussian policy in policy action units (default -3.5: std
         0.03, i.e. 0.6 N with the default scale).
     net_arch : tuple of int
-        Hidden layer sizes of the actor and of the critic (separate nets, default (64, 64)).
+        Hidden layer sizes of the actor (default (64, 64), tanh; ``()``: a linear policy,
+        a static output-feedback gain).
+    vf_arch : tuple of int
+        Hidden layer sizes of the critic, a separate net (default (64, 64)).
     norm_reward : bool
         Normalise rewards in ``VecNormalize`` (default True); observations always are.
     clip_obs : float
@@ -138,18 +142,19 @@ class PPOConfig:
     seed: int = 0
     n_envs: int = 16
     action_scale: float = 0.1
-    learning_rate: float = 3e-4
+    learning_rate: float = 1e-4
     n_steps: int = 512
     batch_size: int = 1024
     n_epochs: int = 5
     gamma: float = 0.998
-    gae_lambda: float = 0.95
+    gae_lambda: float = 0.99
     clip_range: float = 0.2
     ent_coef: float = 0.0
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     log_std_init: float = -3.5
     net_arch: tuple[int, ...] = (64, 64)
+    vf_arch: tuple[int, ...] = (64, 64)
     norm_reward: bool = True
     clip_obs: float = 10.0
     checkpoint_every: int = 100_000
@@ -178,9 +183,11 @@ class PPOConfig:
                 raise ValueError(f"{name} must be finite and >= 0, got {val!r}")
         if not np.isfinite(self.log_std_init):
             raise ValueError(f"log_std_init must be finite, got {self.log_std_init!r}")
-        if not self.net_arch or any(int(n) < 1 for n in self.net_arch):
-            raise ValueError(f"net_arch must be positive layer sizes, got {self.net_arch!r}")
-        object.__setattr__(self, "net_arch", tuple(int(n) for n in self.net_arch))
+        for name in ("net_arch", "vf_arch"):
+            arch = getattr(self, name)
+            if any(isinstance(n, bool) or int(n) != n or n < 1 for n in arch):
+                raise ValueError(f"{name} must be positive integer layer sizes, got {arch!r}")
+            object.__setattr__(self, name, tuple(int(n) for n in arch))
         if not isinstance(self.env_kwargs, dict):
             raise ValueError(f"env_kwargs must be a dict, got {self.env_kwargs!r}")
         try:
@@ -189,9 +196,9 @@ class PPOConfig:
             raise ValueError(f"env_kwargs must be JSON-serialisable: {exc}") from None
 
     def to_json(self) -> dict[str, Any]:
-        """The config as a JSON-ready dict (``net_arch`` as a list)."""
+        """The config as a JSON-ready dict (layer sizes as lists)."""
         d = dataclasses.asdict(self)
-        d["net_arch"] = list(self.net_arch)
+        d["net_arch"], d["vf_arch"] = list(self.net_arch), list(self.vf_arch)
         return d
 
     @classmethod
@@ -199,8 +206,9 @@ class PPOConfig:
         """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored)."""
         names = {f.name for f in dataclasses.fields(cls)}
         kw = {k: v for k, v in data.items() if k in names}
-        if "net_arch" in kw:
-            kw["net_arch"] = tuple(kw["net_arch"])
+        for name in ("net_arch", "vf_arch"):
+            if name in kw:
+                kw[name] = tuple(kw[name])
         return cls(**kw)
 
 
@@ -236,17 +244,19 @@ def make_venv(cfg: PPOConfig) -> VecEnv:
     return ActionScaleVecEnv(VecMonitor(GymnasiumVecEnvAdapter(venv)), cfg.action_scale)
 
 
-def save_policy(model: PPO, out: Path, extra: dict[str, Any] | None = None) -> None:
-    """Write ``model.zip`` and ``vecnormalize.pkl`` (and ``state.json`` with the step
-    count and ``extra``) into ``out``."""
+def save_policy(model: PPO, out: Path, config: dict[str, Any]) -> None:
+    """Write a policy directory: ``model.zip``, ``vecnormalize.pkl``, ``config.json``
+    (``config``, e.g. :meth:`PPOConfig.to_json` plus the spaces) and ``state.json`` (the
+    env-step count) into ``out``; :meth:`agents.ppo.PPOAgent.load` reads it."""
     out.mkdir(parents=True, exist_ok=True)
     model.save(out / MODEL_FILE)
     vn = model.get_env()
     if not isinstance(vn, VecNormalize):
         raise TypeError("the model's env must be a VecNormalize")
     vn.save(str(out / VECNORM_FILE))
-    (out / "state.json").write_text(json.dumps({"num_timesteps": int(model.num_timesteps),
-                                                **(extra or {})}) + "\n")
+    (out / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
+    (out / "state.json").write_text(json.dumps({"num_timesteps": int(model.num_timesteps)})
+                                    + "\n")
 
 
 def latest_checkpoint(run_dir: str | Path) -> Path | None:
@@ -263,20 +273,32 @@ def latest_checkpoint(run_dir: str | Path) -> Path | None:
 
 
 class _Checkpoints(BaseCallback):
-    """Save a checkpoint every ``every`` env steps into ``root/step_<N>``."""
+    """Save a checkpoint (a policy directory) every ``every`` env steps into
+    ``root/step_<N>``."""
 
-    def __init__(self, root: Path, every: int) -> None:
+    def __init__(self, root: Path, every: int, config: dict[str, Any]) -> None:
         super().__init__()
-        self.root, self.every = root, every
+        self.root, self.every, self.config = root, every, config
         self._next = 0
 
     def _on_training_start(self) -> None:
         self._next = (self.num_timesteps // self.every + 1) * self.every
 
-    def _on_step(self) -> bool:
+    def _save_if_due(self) -> None:
         if self.num_timesteps >= self._next:
-            save_policy(cast(PPO, self.model), self.root / f"step_{self.num_timesteps:010d}")
+            save_policy(cast(PPO, self.model), self.root / f"step_{self.num_timesteps:010d}",
+                        self.config)
             self._next = (self.num_timesteps // self.every + 1) * self.every
+
+    # checked between rollouts (after the update of the last one) and at the end, so that
+    # a checkpoint is the model trained on all the steps it counts
+    def _on_rollout_start(self) -> None:
+        self._save_if_due()
+
+    def _on_training_end(self) -> None:
+        self._save_if_due()
+
+    def _on_step(self) -> bool:
         return True
 
 
@@ -400,14 +422,14 @@ def train(cfg: PPOConfig | None, out: str | Path, *, resume: bool = False,
                     max_grad_norm=cfg.max_grad_norm, seed=cfg.seed, device=cfg.device,
                     tensorboard_log=tb, verbose=verbose,
                     policy_kwargs={"net_arch": {"pi": list(cfg.net_arch),
-                                                "vf": list(cfg.net_arch)},
+                                                "vf": list(cfg.vf_arch)},
                                    "log_std_init": cfg.log_std_init})
     meta = {**cfg.to_json(), "observation_space": _space_json(env.observation_space),
             "action_space": _space_json(env.action_space)}
     (out / CONFIG_FILE).write_text(json.dumps(meta, indent=2) + "\n")
     callbacks: list[BaseCallback] = [_RolloutLog(out / LOG_FILE)]
     if cfg.checkpoint_every:
-        callbacks.append(_Checkpoints(out / CHECKPOINT_DIR, cfg.checkpoint_every))
+        callbacks.append(_Checkpoints(out / CHECKPOINT_DIR, cfg.checkpoint_every, meta))
     if progress:
         callbacks.append(_Progress(cfg.total_timesteps))
     remaining = cfg.total_timesteps - int(model.num_timesteps)
@@ -416,11 +438,10 @@ def train(cfg: PPOConfig | None, out: str | Path, *, resume: bool = False,
         model.learn(remaining, callback=CallbackList(callbacks), reset_num_timesteps=ckpt is None,
                     tb_log_name="ppo")
     wall = time.perf_counter() - t0
-    save_policy(model, out)
     meta["result"] = {"num_timesteps": int(model.num_timesteps),
                       "wall_s": round(wall + prev_wall, 1),
                       "steps_per_s": round(max(remaining, 0) / max(wall, 1e-9), 1)}
-    (out / CONFIG_FILE).write_text(json.dumps(meta, indent=2) + "\n")
+    save_policy(model, out, meta)
     return model
 
 
@@ -455,7 +476,7 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes"), default=val,
                            dest=f.name, help=f"true/false (default {val})")
         elif isinstance(val, tuple):
-            p.add_argument(flag, type=int, nargs="+", default=list(val), dest=f.name,
+            p.add_argument(flag, type=int, nargs="*", default=list(val), dest=f.name,
                            help=f"(default {' '.join(map(str, val))})")
         else:
             p.add_argument(flag, type=type(val), default=val, dest=f.name,
@@ -468,7 +489,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     names = {f.name for f in dataclasses.fields(PPOConfig)} - {"env_id", "env_kwargs"}
     kw = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
-    kw["net_arch"] = tuple(kw["net_arch"])
+    kw["net_arch"], kw["vf_arch"] = tuple(kw["net_arch"]), tuple(kw["vf_arch"])
     try:
         cfg = None if args.resume else PPOConfig(env_id=args.env,
                                                  env_kwargs=json.loads(args.env_kwargs), **kw)

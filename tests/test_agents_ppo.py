@@ -21,7 +21,8 @@ from agents.train_ppo import CHECKPOINT_DIR, PPOConfig, latest_checkpoint, main,
 # 256 steps; few modes keep the env's reset and step cheap
 ENV_KWARGS: dict[str, Any] = {"k_s": 5e7, "mu": 0.3, "n_modes": 12, "observe_velocity": True}
 TINY = PPOConfig(env_kwargs=ENV_KWARGS, total_timesteps=512, seed=3, n_envs=2, n_steps=64,
-                 batch_size=64, n_epochs=2, net_arch=(16, 16), checkpoint_every=256)
+                 batch_size=64, n_epochs=2, net_arch=(16, 16), vf_arch=(16, 16),
+                 checkpoint_every=256)
 
 
 def _params(model: object) -> list[torch.Tensor]:
@@ -113,6 +114,11 @@ def test_save_load_round_trip_gives_the_same_actions(
     direct, _ = agent.model.predict(x, deterministic=True)
     np.testing.assert_array_equal(
         a1, (direct.astype(np.float64) * TINY.action_scale).astype(np.float32))
+    # the last checkpoint is the final model (saved after the last update)
+    ck = latest_checkpoint(out)
+    assert ck is not None
+    a3, _ = PPOAgent.load(ck, env=env).predict(obs, deterministic=True)
+    np.testing.assert_array_equal(a1, a3)
     before = agent.obs_norm.obs_rms.mean.copy()
     agent.predict(obs * 3.0, deterministic=True)
     np.testing.assert_array_equal(agent.obs_norm.obs_rms.mean, before)
