@@ -76,11 +76,17 @@ def contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts):
 
 @njit(cache=True)
 def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
-          ang, wts, G, dp, f, dfdq, dfdqd, want_jac):
-    """Add one face's load (and its derivatives) in face coordinates ``qe, qde`` to f, dfdq, dfdqd.
+          ang, wts, f, dfdq, dfdqd, want_jac):
+    """One face's load in face coordinates ``qe, qde`` into f; with want_jac its derivatives
+    added to dfdq, dfdqd (zero on entry).
 
     ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here);
-    ``ang, wts`` (``len(gl_x) + n_uniform``,) and ``G, dp`` (8,): workspace.
+    ``ang, wts`` (``len(gl_x) + n_uniform``,): workspace. Every entry is the sum over the
+    nodes, in their order, of the terms of the plain formulas; terms that are exact zeros
+    (a derivative that vanishes, times a finite number) are left out, which changes no
+    value, and the HP ring's friction rows (4, 5) are formed at the end as ``0.0 -`` the
+    LP ring's (rows 0, 1): the value the mirrored sums reach (rounding is symmetric in
+    sign), also for a zero sum (``+0.0`` both ways).
     """
     xL, yL, txL, tyL, xH, yH, txH, tyH = qe[0], qe[1], qe[2], qe[3], qe[4], qe[5], qe[6], qe[7]
     ex = xL - xH
@@ -99,6 +105,8 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
     m = z0 + sgn * c0
     n = contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts)
     kp = k_s / _TWO_PI  # N/m per radian of arc
+    ks = kp * sgn
+    f0 = f1 = f2 = f3 = f6 = f7 = 0.0
     for k in range(n):
         a = ang[k]
         w = wts[k]
@@ -115,69 +123,73 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
         ty = vy / D
         fx = -mu * p * tx
         fy = -mu * p * ty
-        f[0] += w * fx
-        f[1] += w * fy
-        f[4] -= w * fx
-        f[5] -= w * fy
-        f[2] += w * (-sgn * YL * p)
-        f[3] += w * (sgn * XL * p)
-        f[6] += w * (sgn * r * s * p)
-        f[7] += w * (-sgn * r * c * p)
+        srs = sgn * r * s
+        src = -sgn * r * c
+        f0 += w * fx
+        f1 += w * fy
+        f2 += w * (-sgn * YL * p)
+        f3 += w * (sgn * XL * p)
+        f6 += w * (srs * p)
+        f7 += w * (src * p)
         if lateral:  # lateral part of the normal load -sgn*p*n_L, n_L = (thyL, -thxL, 1)
-            f[0] += w * (-sgn * tyL * p)
-            f[1] += w * (sgn * txL * p)
-            f[4] -= w * (-sgn * tyL * p)
-            f[5] -= w * (sgn * txL * p)
+            f0 += w * (-sgn * tyL * p)
+            f1 += w * (sgn * txL * p)
         if not want_jac:
             continue
-        G[0] = tyL  # d(dz)/dq
-        G[1] = -txL
-        G[2] = YL
-        G[3] = -XL
-        G[4] = -tyL
-        G[5] = txL
-        G[6] = -r * s
-        G[7] = r * c
-        for j in range(8):
-            dp[j] = kp * sgn * G[j]
-        # d(v/D)/dv = I/D - v v^T / D^3
+        # dp_j = kp*sgn * d(dz)/dq_j
+        dp0 = ks * tyL
+        dp1 = ks * -txL
+        dp2 = ks * YL
+        dp3 = ks * -XL
+        dp4 = ks * -tyL
+        dp5 = ks * txL
+        dp6 = ks * (-r * s)
+        dp7 = ks * (r * c)
+        # d(v/D)/dv = I/D - v v^T / D^3; v depends on q only through wL*ey, -wL*ex
         D3 = D * D * D
         txx = 1.0 / D - vx * vx / D3
         txy = -vx * vy / D3
         tyy = 1.0 / D - vy * vy / D3
-        for j in range(8):
-            # friction: dv/dq only through wL*ey (vx) and -wL*ex (vy)
-            dvx = 0.0
-            dvy = 0.0
-            if j == 1:
-                dvx = wL
-            elif j == 5:
-                dvx = -wL
-            elif j == 0:
-                dvy = -wL
-            elif j == 4:
-                dvy = wL
-            dtxj = txx * dvx + txy * dvy
-            dtyj = txy * dvx + tyy * dvy
-            dfx = -mu * (dp[j] * tx + p * dtxj)
-            dfy = -mu * (dp[j] * ty + p * dtyj)
-            dYL = -1.0 if j == 1 else (1.0 if j == 5 else 0.0)
-            dXL = -1.0 if j == 0 else (1.0 if j == 4 else 0.0)
-            dfdq[0, j] += w * dfx
-            dfdq[1, j] += w * dfy
-            dfdq[4, j] -= w * dfx
-            dfdq[5, j] -= w * dfy
-            dfdq[2, j] += w * (-sgn * (dYL * p + YL * dp[j]))
-            dfdq[3, j] += w * (sgn * (dXL * p + XL * dp[j]))
-            dfdq[6, j] += w * (sgn * r * s * dp[j])
-            dfdq[7, j] += w * (-sgn * r * c * dp[j])
-            if lateral:
-                dlx = -sgn * ((p if j == 3 else 0.0) + tyL * dp[j])
-                dly = sgn * ((p if j == 2 else 0.0) + txL * dp[j])
-                dfdq[0, j] += w * dlx
-                dfdq[1, j] += w * dly
-                dfdq[4, j] -= w * dlx
-                dfdq[5, j] -= w * dly
+        nwL = -wL
+        # friction (rows 0, 1) and moments (rows 2, 3, 6, 7), column by column
+        _add_col(dfdq, 0, w, -mu * (dp0 * tx + p * (txy * nwL)),
+                 -mu * (dp0 * ty + p * (tyy * nwL)), -sgn * (YL * dp0),
+                 sgn * (-p + XL * dp0), srs * dp0, src * dp0)
+        _add_col(dfdq, 1, w, -mu * (dp1 * tx + p * (txx * wL)),
+                 -mu * (dp1 * ty + p * (txy * wL)), -sgn * (-p + YL * dp1),
+                 sgn * (XL * dp1), srs * dp1, src * dp1)
+        _add_col(dfdq, 2, w, -mu * (dp2 * tx), -mu * (dp2 * ty), -sgn * (YL * dp2),
+                 sgn * (XL * dp2), srs * dp2, src * dp2)
+        _add_col(dfdq, 3, w, -mu * (dp3 * tx), -mu * (dp3 * ty), -sgn * (YL * dp3),
+                 sgn * (XL * dp3), srs * dp3, src * dp3)
+        _add_col(dfdq, 4, w, -mu * (dp4 * tx + p * (txy * wL)),
+                 -mu * (dp4 * ty + p * (tyy * wL)), -sgn * (YL * dp4),
+                 sgn * (p + XL * dp4), srs * dp4, src * dp4)
+        _add_col(dfdq, 5, w, -mu * (dp5 * tx + p * (txx * nwL)),
+                 -mu * (dp5 * ty + p * (txy * nwL)), -sgn * (p + YL * dp5),
+                 sgn * (XL * dp5), srs * dp5, src * dp5)
+        _add_col(dfdq, 6, w, -mu * (dp6 * tx), -mu * (dp6 * ty), -sgn * (YL * dp6),
+                 sgn * (XL * dp6), srs * dp6, src * dp6)
+        _add_col(dfdq, 7, w, -mu * (dp7 * tx), -mu * (dp7 * ty), -sgn * (YL * dp7),
+                 sgn * (XL * dp7), srs * dp7, src * dp7)
+        if lateral:
+            nsg = -sgn
+            dfdq[0, 0] += w * (nsg * (tyL * dp0))
+            dfdq[0, 1] += w * (nsg * (tyL * dp1))
+            dfdq[0, 2] += w * (nsg * (tyL * dp2))
+            dfdq[0, 3] += w * (nsg * (p + tyL * dp3))
+            dfdq[0, 4] += w * (nsg * (tyL * dp4))
+            dfdq[0, 5] += w * (nsg * (tyL * dp5))
+            dfdq[0, 6] += w * (nsg * (tyL * dp6))
+            dfdq[0, 7] += w * (nsg * (tyL * dp7))
+            dfdq[1, 0] += w * (sgn * (txL * dp0))
+            dfdq[1, 1] += w * (sgn * (txL * dp1))
+            dfdq[1, 2] += w * (sgn * (p + txL * dp2))
+            dfdq[1, 3] += w * (sgn * (txL * dp3))
+            dfdq[1, 4] += w * (sgn * (txL * dp4))
+            dfdq[1, 5] += w * (sgn * (txL * dp5))
+            dfdq[1, 6] += w * (sgn * (txL * dp6))
+            dfdq[1, 7] += w * (sgn * (txL * dp7))
         # friction against the rates: dv/dqd = (e0 - e4, e1 - e5)
         gx = -mu * p * txx  # d fx / d exd
         gxy = -mu * p * txy  # d fx / d eyd = d fy / d exd
@@ -190,10 +202,32 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
         dfdqd[1, 4] -= w * gxy
         dfdqd[1, 1] += w * gy
         dfdqd[1, 5] -= w * gy
-    if want_jac:  # Newton's third law for the friction on the HP ring
+    f[0] = f0
+    f[1] = f1
+    f[2] = f2
+    f[3] = f3
+    f[4] = 0.0 - f0  # Newton's third law: the HP ring's friction (see above)
+    f[5] = 0.0 - f1
+    f[6] = f6
+    f[7] = f7
+    if want_jac:
         for j in range(8):
+            dfdq[4, j] = 0.0 - dfdq[0, j]
+            dfdq[5, j] = 0.0 - dfdq[1, j]
             dfdqd[4, j] = -dfdqd[0, j]
             dfdqd[5, j] = -dfdqd[1, j]
+
+
+@njit(cache=True)
+def _add_col(dfdq, j, w, dfx, dfy, m2, m3, m6, m7):
+    """Add ``w`` times one node's derivatives with respect to ``q_j`` to column j of dfdq
+    (rows 0, 1, 2, 3, 6, 7; rows 4, 5 are formed by :func:`_face`)."""
+    dfdq[0, j] += w * dfx
+    dfdq[1, j] += w * dfy
+    dfdq[2, j] += w * m2
+    dfdq[3, j] += w * m3
+    dfdq[6, j] += w * m6
+    dfdq[7, j] += w * m7
 
 
 @njit(cache=True)
@@ -212,7 +246,7 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
                gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac):
     """Sum the faces; ``out_k = -dF/dq`` and ``out_c = -dF/dqd`` when want_jac.
 
-    One face at offset 0 (the default) has ``T = I``: its load is accumulated directly in
+    One face at offset 0 (the default) has ``T = I``: its load is written directly to
     ``out`` and the Jacobians negated in place, with the results of the general path. There
     every sum of ``T q`` or ``T^T f`` adds exact zeros ``0*x_b`` to ``1*x_a``, starting from
     ``+0.0``: the value ``x_a + 0.0``, which is ``x_a`` except that ``-0.0`` becomes
@@ -221,13 +255,11 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
     nodes by ``pi`` at zero tilt.
     """
     nmax = gl_x.shape[0] + n_uniform
-    buf = np.empty(2 * nmax + 32)  # one allocation for all of the workspace
+    buf = np.empty(2 * nmax + 16)  # one allocation for all of the workspace
     ang = buf[:nmax]
     wts = buf[nmax:2 * nmax]
-    G = buf[2 * nmax:2 * nmax + 8]
-    dp = buf[2 * nmax + 8:2 * nmax + 16]
-    qe = buf[2 * nmax + 16:2 * nmax + 24]
-    qde = buf[2 * nmax + 24:]
+    qe = buf[2 * nmax:2 * nmax + 8]
+    qde = buf[2 * nmax + 8:]
     out[:] = 0.0
     if want_jac:
         out_k[:, :] = 0.0
@@ -237,7 +269,7 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
             qe[a] = q[a] + 0.0
             qde[a] = qd[a] + 0.0
         _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[0], lateral, gl_x, gl_w,
-              n_uniform, ang, wts, G, dp, out, out_k, out_c, want_jac)
+              n_uniform, ang, wts, out, out_k, out_c, want_jac)
         if want_jac:
             for a in range(8):
                 for b in range(8):
@@ -245,13 +277,13 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
                     out_c[a, b] = 0.0 - out_c[a, b]
         return
     _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts, G, dp,
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts,
                      qe, qde)
 
 
 @njit(cache=True)
 def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts, G, dp,
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts,
                      qe, qde):
     """:func:`_seal_eval` for any faces, through ``T(d)``; ``out, out_k, out_c`` zeroed,
     the rest: workspace."""
@@ -272,7 +304,7 @@ def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
         fq[:, :] = 0.0
         fqd[:, :] = 0.0
         _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[i], lateral, gl_x, gl_w,
-              n_uniform, ang, wts, G, dp, f, fq, fqd, want_jac)
+              n_uniform, ang, wts, f, fq, fqd, want_jac)
         # generalised load on the nodes: T^T f; its Jacobian: T^T (df/dq_f) T
         for a in range(8):
             acc = 0.0
