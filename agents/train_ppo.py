@@ -11,9 +11,11 @@ lists every hyper-parameter with its default), or call :func:`train` with a
   the wall time (:meth:`PPOConfig.to_json` plus ``"result"``);
 - ``train_log.csv``: one line per rollout (env steps, wall s, env-steps/s, mean episode
   return and length of the last 100 episodes, raw env rewards from ``VecMonitor``);
-- ``checkpoints/step_<N>/``: ``model.zip``, ``vecnormalize.pkl`` and ``state.json``
-  (``{"num_timesteps": N}``) every ``checkpoint_every`` env steps; ``--resume DIR`` (or
-  ``train(resume=DIR)``) continues from the latest one with the run's own config.
+- ``checkpoints/step_<N>/``: policy directories (the three files above and ``state.json``,
+  ``{"num_timesteps": N}``) every ``checkpoint_every`` env steps, saved after the update
+  of the rollout that reached them; ``--resume DIR`` (or ``train(None, DIR, resume=True)``)
+  continues from the latest one with the run's own config (the training log's wall time
+  and rate then restart from the resume).
 
 Pipeline: ``gymnasium.make_vec(env_id, num_envs, vectorization_mode="vector_entry_point",
 **env_kwargs)`` (the native batched env) -> :class:`~dualrotor_gym.envs.sb3.
@@ -455,9 +457,10 @@ def _parser() -> argparse.ArgumentParser:
     d = PPOConfig()
     p = argparse.ArgumentParser(prog="python -m agents.train_ppo", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the run in --out from its latest checkpoint")
+    p.add_argument("--out", default=None, help="output directory (required unless --resume)")
+    p.add_argument("--resume", default=None, metavar="DIR",
+                   help="continue the run in DIR from its latest checkpoint, with its own "
+                        "config (--total-steps may extend it)")
     p.add_argument("--env", default=d.env_id, help="env id (default %(default)s)")
     p.add_argument("--env-kwargs", default=json.dumps(d.env_kwargs),
                    help="env kwargs as JSON (default %(default)s)")
@@ -490,16 +493,20 @@ def main(argv: list[str] | None = None) -> int:
     names = {f.name for f in dataclasses.fields(PPOConfig)} - {"env_id", "env_kwargs"}
     kw = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
     kw["net_arch"], kw["vf_arch"] = tuple(kw["net_arch"]), tuple(kw["vf_arch"])
+    out = args.resume or args.out
+    if out is None or (args.resume and args.out and Path(args.out) != Path(args.resume)):
+        print("error: give --out DIR for a new run, or --resume DIR alone")
+        return 2
     try:
         cfg = None if args.resume else PPOConfig(env_id=args.env,
                                                  env_kwargs=json.loads(args.env_kwargs), **kw)
-        model = train(cfg, args.out, resume=args.resume, total_timesteps=args.total_timesteps,
+        model = train(cfg, out, resume=bool(args.resume), total_timesteps=args.total_timesteps,
                       progress=not args.no_progress, tensorboard=args.tensorboard,
                       verbose=args.verbose)
     except (ValueError, RuntimeError) as exc:
         print(f"error: {exc}")
         return 2
-    print(json.dumps(json.loads((Path(args.out) / CONFIG_FILE).read_text())["result"]))
+    print(json.dumps(json.loads((Path(out) / CONFIG_FILE).read_text())["result"]))
     model.get_env().close()  # type: ignore[union-attr]
     return 0
 

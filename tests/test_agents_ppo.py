@@ -94,7 +94,8 @@ def test_resume_continues_the_step_count(tiny_run: tuple[Path, list[torch.Tensor
 def test_resume_without_checkpoint_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="nothing to resume"):
         train(None, tmp_path, resume=True, progress=False)
-    assert main(["--out", str(tmp_path), "--resume", "--no-progress"]) == 2
+    assert main(["--resume", str(tmp_path), "--no-progress"]) == 2
+    assert main(["--no-progress"]) == 2  # neither --out nor --resume
 
 
 def test_save_load_round_trip_gives_the_same_actions(
@@ -170,3 +171,16 @@ def test_shipped_policy_acts_in_its_env() -> None:
         assert env.action_space.contains(action)
         obs, *_ = env.step(action)
     env.close()
+
+
+def test_cli_trains_and_resumes(tmp_path: Path) -> None:
+    run = tmp_path / "cli"
+    common = ["--no-progress", "--n-envs", "2", "--n-steps", "64", "--batch-size", "64",
+              "--n-epochs", "1", "--net-arch", "8", "--vf-arch", "8"]
+    assert main(["--out", str(run), "--total-steps", "128", "--checkpoint-every", "128",
+                 "--env-kwargs", json.dumps(ENV_KWARGS), *common]) == 0
+    cfg = json.loads((run / CONFIG_FILE).read_text())
+    assert cfg["net_arch"] == [8] and cfg["env_kwargs"] == ENV_KWARGS
+    assert main(["--resume", str(run), "--total-steps", "256", "--no-progress"]) == 0
+    cfg = json.loads((run / CONFIG_FILE).read_text())
+    assert cfg["result"]["num_timesteps"] == 256 and cfg["net_arch"] == [8]
