@@ -1,9 +1,10 @@
 """The env kernel's fast small-matrix helpers give bit for bit the results of the plain ones.
 
-``env_substeps`` uses column-ordered products (``_add_cols``, ``_seal_rows``) and one LU
-factorisation for both Newton iterations of a substep (``lu_small``/``lu_solve_small``)
-instead of ``_gemv`` and ``_integrate_kernels._solve_small``; each is written to perform
-the same floating-point operations in the same order, so the comparisons are exact.
+``env_substeps`` uses column-ordered products (``_add_cols``, ``_seal_rows``) instead of
+``_gemv``, and one LU factorisation for both Newton iterations of a substep
+(``lu_small``/``lu_solve_small``, which the integrator uses too) instead of eliminating on
+``[A | b]`` per right-hand side (:func:`_eliminate`, plain Python); each is written to
+perform the same floating-point operations in the same order, so the comparisons are exact.
 """
 
 from __future__ import annotations
@@ -12,13 +13,40 @@ import numpy as np
 import pytest
 
 from dualrotor_gym.model import _env_kernels as ek
-from dualrotor_gym.model._integrate_kernels import _solve_small
+
+
+def _eliminate(A: np.ndarray, b: np.ndarray) -> None:
+    """Solve ``A x = b`` in place (b becomes x): Gaussian elimination with partial pivoting
+    on ``[A | b]``, row swaps and updates of ``b`` at each step (the integrator's former
+    ``_solve_small``), in plain Python floats."""
+    n = A.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                big = abs(A[i, k])
+                p = i
+        if p != k:
+            A[[k, p]] = A[[p, k]]
+            b[[k, p]] = b[[p, k]]
+        for i in range(k + 1, n):
+            m = A[i, k] / A[k, k]
+            if m != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= m * A[k, j]
+                b[i] -= m * b[k]
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= A[k, j] * b[j]
+        b[k] = s / A[k, k]
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_lu_solve_is_solve_small_bit_for_bit(seed: int) -> None:
+def test_lu_solve_is_plain_elimination_bit_for_bit(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    for trial in range(200):
+    for trial in range(60):
         A = rng.normal(size=(8, 8)) * 10.0 ** rng.uniform(-6, 6, size=(8, 1))
         if trial % 7 == 0:
             A[3, :] = 0.0  # rows / columns with zero multipliers
@@ -28,7 +56,7 @@ def test_lu_solve_is_solve_small_bit_for_bit(seed: int) -> None:
         ek.lu_small(LU, piv)
         for b in (b1, b2):  # one factorisation, two right-hand sides
             ref, A_work = b.copy(), A.copy()
-            _solve_small(A_work, ref)
+            _eliminate(A_work, ref)
             got = b.copy()
             ek.lu_solve_small(LU, piv, got)
             np.testing.assert_array_equal(got, ref)

@@ -30,7 +30,7 @@ one seal load (~1.2 us), two n x n BLAS products (~0.7 us each) and a few thin p
 The thin products run over transposed, contiguous layouts (``ZT``, ``TsT``, ...; column
 order, so every sum is formed in the order of the plain row loops ``_gemv``: the same
 result bit for bit) and the 8x8 factorisation is shared by both iterations
-(:func:`lu_small`, also bit for bit ``_solve_small``'s arithmetic).
+(``_integrate_kernels.lu_small``, bit for bit the integrator's elimination).
 
 A substep is :func:`substep_forces`, :func:`newmark_predictor`, :func:`linear_part` (the
 seal-free solution ``q_lin``) and :func:`seal_substep` (Newton, state update, divergence
@@ -56,6 +56,8 @@ from dualrotor_gym.model._integrate_kernels import (
     NON_FINITE,
     OK,
     _all_finite,
+    lu_small,
+    lu_solve_small,
 )
 from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
 
@@ -117,59 +119,6 @@ def _seal_rows(TsT, x1, x2, out1, out2):
     out1[4], out1[5], out1[6], out1[7] = a4, a5, a6, a7
     out2[0], out2[1], out2[2], out2[3] = b0, b1, b2, b3
     out2[4], out2[5], out2[6], out2[7] = b4, b5, b6, b7
-
-
-@njit(cache=True)
-def lu_small(A, piv):
-    """LU factorisation with partial pivoting of a small square ``A``, in place (unit lower
-    factor below the diagonal, upper factor on and above it; row ``k`` was swapped with row
-    ``piv[k]`` at step ``k``). With :func:`lu_solve_small` it performs exactly the
-    arithmetic of ``_integrate_kernels._solve_small`` on the right-hand side (the same
-    pivots, multipliers and order of operations: bit for bit its solution), while one
-    factorisation serves several right-hand sides."""
-    n = A.shape[0]
-    for k in range(n):
-        p = k
-        big = abs(A[k, k])
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > big:
-                big = abs(A[i, k])
-                p = i
-        piv[k] = p
-        if p != k:
-            for j in range(n):
-                tmp = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = tmp
-        for i in range(k + 1, n):
-            m = A[i, k] / A[k, k]
-            A[i, k] = m
-            if m != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= m * A[k, j]
-
-
-@njit(cache=True)
-def lu_solve_small(LU, piv, b):
-    """Solve ``A x = b`` in place with the factors of :func:`lu_small` (b becomes x)."""
-    n = LU.shape[0]
-    for k in range(n):  # the row swaps, in order, then the unit lower solve
-        p = piv[k]
-        if p != k:
-            tmp = b[k]
-            b[k] = b[p]
-            b[p] = tmp
-    for k in range(n):
-        bk = b[k]
-        for i in range(k + 1, n):
-            m = LU[i, k]
-            if m != 0.0:
-                b[i] -= m * bk
-    for k in range(n - 1, -1, -1):
-        s = b[k]
-        for j in range(k + 1, n):
-            s -= LU[k, j] * b[j]
-        b[k] = s / LU[k, k]
 
 
 @njit(cache=True)

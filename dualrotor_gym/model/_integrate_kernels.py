@@ -71,12 +71,14 @@ def _add_phys_transpose(f, rows, idx, use_rows, r, tmp):
 
 
 @njit(cache=True)
-def _solve_small(A, b):
-    """Solve ``A x = b`` in place (Gaussian elimination, partial pivoting): b becomes x.
-
-    A and b are overwritten. A zero pivot gives inf/NaN, which the caller's finiteness
-    check turns into a "non-finite state" stop.
-    """
+def lu_small(A, piv):
+    """LU factorisation with partial pivoting of a small square ``A``, in place (unit lower
+    factor below the diagonal, upper factor on and above it; row ``k`` was swapped with row
+    ``piv[k]`` at step ``k``). With :func:`lu_solve_small` it performs the arithmetic of
+    plain Gaussian elimination with partial pivoting on ``[A | b]`` (the same pivots,
+    multipliers and order of operations: bit for bit its solution), while one
+    factorisation serves several right-hand sides. A zero pivot gives inf/NaN, which the
+    callers' finiteness checks turn into a "non-finite state" stop."""
     n = A.shape[0]
     for k in range(n):
         p = k
@@ -85,25 +87,41 @@ def _solve_small(A, b):
             if abs(A[i, k]) > big:
                 big = abs(A[i, k])
                 p = i
+        piv[k] = p
         if p != k:
             for j in range(n):
                 tmp = A[k, j]
                 A[k, j] = A[p, j]
                 A[p, j] = tmp
-            tmp = b[k]
-            b[k] = b[p]
-            b[p] = tmp
         for i in range(k + 1, n):
             m = A[i, k] / A[k, k]
+            A[i, k] = m
             if m != 0.0:
                 for j in range(k + 1, n):
                     A[i, j] -= m * A[k, j]
-                b[i] -= m * b[k]
+
+
+@njit(cache=True)
+def lu_solve_small(LU, piv, b):
+    """Solve ``A x = b`` in place with the factors of :func:`lu_small` (b becomes x)."""
+    n = LU.shape[0]
+    for k in range(n):  # the row swaps, in order, then the unit lower solve
+        p = piv[k]
+        if p != k:
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+    for k in range(n):
+        bk = b[k]
+        for i in range(k + 1, n):
+            m = LU[i, k]
+            if m != 0.0:
+                b[i] -= m * bk
     for k in range(n - 1, -1, -1):
         s = b[k]
         for j in range(k + 1, n):
-            s -= A[k, j] * b[j]
-        b[k] = s / A[k, k]
+            s -= LU[k, j] * b[j]
+        b[k] = s / LU[k, k]
 
 
 @njit(cache=True)
@@ -191,6 +209,7 @@ def newmark_constant_speed(
     c_nl = np.empty((8, 8))
     J_nl = np.empty((8, 8))
     S = np.empty((8, 8))
+    piv = np.empty(8, dtype=np.int64)
     ys = np.empty(8)
     rhs = np.empty(8)
     e_rub = np.empty(8)
@@ -265,7 +284,8 @@ def newmark_constant_speed(
                         for u in range(8):
                             acc_s += J_nl[i, u] * TsZ[u, j]
                         S[i, j] = acc_s
-                _solve_small(S, rhs)
+                lu_small(S, piv)
+                lu_solve_small(S, piv, rhs)
                 np.dot(Z, rhs, tmp)
                 for j in range(n):
                     y[j] -= tmp[j]
