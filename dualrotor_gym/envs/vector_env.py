@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, cast
 
+import numba
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -40,6 +41,28 @@ _SEAL_KEYS = ("k_s", "mu", "N0", "r_s")
 _EPISODE_KEYS = ("unbalance_scale", "perturbation_m", "growth_rate", "growth_frequency_hz")
 _batch = cast(Callable[..., None], _evk.env_step_batch)
 _batch_parallel = cast(Callable[..., None], _evk.env_step_batch_parallel)
+
+
+_THREADING_LAYERS = ("workqueue", "omp", "tbb")
+
+
+def _select_threading_layer(layer: str, parallel: bool) -> None:
+    """Ask numba for threading layer ``layer`` before its first parallel launch (see
+    :class:`DualRotorSealVectorEnv`, ``threading_layer``)."""
+    if layer not in _THREADING_LAYERS:
+        raise ParameterError(f"threading_layer must be None or one of {_THREADING_LAYERS}, "
+                             f"got {layer!r}")
+    if not parallel:
+        raise ParameterError("threading_layer applies to parallel=True only")
+    try:
+        running = numba.threading_layer()
+    except ValueError:  # no parallel launch yet in this process: the layer can be chosen
+        numba.config.THREADING_LAYER = layer  # type: ignore[attr-defined]
+        return
+    if running != layer:
+        raise ParameterError(f"threading_layer={layer!r}: numba's {running!r} layer is "
+                             "already running in this process (set it before the first "
+                             "parallel launch, e.g. NUMBA_THREADING_LAYER)")
 
 
 class DualRotorSealVectorEnv(VectorEnv):
@@ -62,6 +85,13 @@ class DualRotorSealVectorEnv(VectorEnv):
         ``NUMBA_THREADING_LAYER=workqueue`` did not, and gave about the serial rate there).
         Time it on the target machine with ``experiments/bench_env.py``
         (``--threading-layer``).
+    threading_layer : {None, "workqueue", "omp", "tbb"}
+        With ``parallel``: numba's threading layer to ask for (None: numba's own choice,
+        i.e. its configuration or ``NUMBA_THREADING_LAYER``). The layer is process-wide and
+        fixed by the first parallel launch, so it is set (``numba.config.THREADING_LAYER``)
+        only here, at construction, and only if no layer is running yet; a different layer
+        already running raises ParameterError. ``"workqueue"`` avoids the OpenMP launch
+        stall described under ``parallel``.
     **kwargs
         The arguments of :class:`~dualrotor_gym.envs.seal_env.DualRotorSealEnv` (seal
         ranges, actuators, sensors, weights, model, ...), the same for every rotor;
@@ -84,7 +114,8 @@ class DualRotorSealVectorEnv(VectorEnv):
                 "render_modes": []}
 
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int = 2000,
-                 parallel: bool = False, **kwargs: Any) -> None:
+                 parallel: bool = False, threading_layer: str | None = None,
+                 **kwargs: Any) -> None:
         if int(num_envs) != num_envs or num_envs < 1:
             raise ParameterError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         if int(max_episode_steps) != max_episode_steps or max_episode_steps < 1:
@@ -92,6 +123,8 @@ class DualRotorSealVectorEnv(VectorEnv):
                                  f"{max_episode_steps!r}")
         if kwargs.get("render_mode") is not None:
             raise ParameterError("the vector env does not render (render_mode must be None)")
+        if threading_layer is not None:
+            _select_threading_layer(threading_layer, bool(parallel))
         self.template = DualRotorSealEnv(**kwargs)
         t = self.template
         self.num_envs = n = int(num_envs)
