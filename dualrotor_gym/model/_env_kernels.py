@@ -70,12 +70,29 @@ __all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "c
 @njit(cache=True)
 def _gemv(A, x, out, add):
     """``out = A @ x`` (or ``out += A @ x`` with ``add``) as plain loops: for the thin
-    matrices here (8 x n, n x 8, n x n_act) cheaper than a BLAS call."""
-    for i in range(A.shape[0]):
-        acc = out[i] if add else 0.0
+    matrices here (8 x n, n x 8, n x n_act) cheaper than a BLAS call. Every ``out[i]`` is
+    summed along ``j`` in order; four rows at a time (four independent sums in registers,
+    each in that order: the same results as one row at a time)."""
+    m = A.shape[0]
+    i = 0
+    while i + 4 <= m:
+        a0 = out[i] if add else 0.0
+        a1 = out[i + 1] if add else 0.0
+        a2 = out[i + 2] if add else 0.0
+        a3 = out[i + 3] if add else 0.0
         for j in range(A.shape[1]):
-            acc += A[i, j] * x[j]
-        out[i] = acc
+            xj = x[j]
+            a0 += A[i, j] * xj
+            a1 += A[i + 1, j] * xj
+            a2 += A[i + 2, j] * xj
+            a3 += A[i + 3, j] * xj
+        out[i], out[i + 1], out[i + 2], out[i + 3] = a0, a1, a2, a3
+        i += 4
+    for r in range(i, m):
+        acc = out[r] if add else 0.0
+        for j in range(A.shape[1]):
+            acc += A[r, j] * x[j]
+        out[r] = acc
 
 
 @njit(cache=True)
@@ -300,13 +317,7 @@ def seal_substep(
             for i in range(8):
                 for j in range(8):
                     J_nl[i, j] = k_nl[i, j] + c1 * c_nl[i, j]
-            for i in range(8):
-                for j in range(8):
-                    S0[i, j] = 1.0 if i == j else 0.0
-                for u in range(8):
-                    t = TsZ[i, u]
-                    for j in range(8):
-                        S0[i, j] += t * J_nl[u, j]
+            _newton_matrix(TsZ, J_nl, S0)
             lu_small(S0, piv)
         else:
             seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
@@ -355,6 +366,41 @@ def seal_substep(
         info[0] = peak
         return DIVERGED
     return OK
+
+
+@njit(cache=True)
+def _newton_matrix(TsZ, J_nl, S0):
+    """``S0 = I + TsZ J_nl`` (8x8), each entry summed over ``u`` in order (in registers)."""
+    for i in range(8):
+        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+        if i == 0:
+            s0 = 1.0
+        elif i == 1:
+            s1 = 1.0
+        elif i == 2:
+            s2 = 1.0
+        elif i == 3:
+            s3 = 1.0
+        elif i == 4:
+            s4 = 1.0
+        elif i == 5:
+            s5 = 1.0
+        elif i == 6:
+            s6 = 1.0
+        else:
+            s7 = 1.0
+        for u in range(8):
+            t = TsZ[i, u]
+            s0 += t * J_nl[u, 0]
+            s1 += t * J_nl[u, 1]
+            s2 += t * J_nl[u, 2]
+            s3 += t * J_nl[u, 3]
+            s4 += t * J_nl[u, 4]
+            s5 += t * J_nl[u, 5]
+            s6 += t * J_nl[u, 6]
+            s7 += t * J_nl[u, 7]
+        S0[i, 0], S0[i, 1], S0[i, 2], S0[i, 3] = s0, s1, s2, s3
+        S0[i, 4], S0[i, 5], S0[i, 6], S0[i, 7] = s4, s5, s6, s7
 
 
 @njit(cache=True)
