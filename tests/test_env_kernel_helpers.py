@@ -79,3 +79,40 @@ def test_column_products_equal_gemv_bit_for_bit() -> None:
         ek._gemv(Z, g, ref, True)
         ek._add_cols(np.ascontiguousarray(Z.T), g, got)
         np.testing.assert_array_equal(got, ref)
+
+
+def _plain_sums(A: np.ndarray, x: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """``base + A @ x`` with every row summed along ``j`` in order, in Python floats."""
+    out = base.copy()
+    for i in range(A.shape[0]):
+        acc = float(base[i])
+        for j in range(A.shape[1]):
+            acc += float(A[i, j]) * float(x[j])
+        out[i] = acc
+    return out
+
+
+@pytest.mark.parametrize("m", [1, 4, 6, 8, 11])
+def test_gemv_row_blocks_are_plain_sums_bit_for_bit(m: int) -> None:
+    rng = np.random.default_rng(m)
+    A, x, base = rng.normal(size=(m, 78)), rng.normal(size=78), rng.normal(size=m)
+    got = base.copy()
+    ek._gemv(A, x, got, True)
+    np.testing.assert_array_equal(got, _plain_sums(A, x, base))
+    ek._gemv(A, x, got, False)
+    np.testing.assert_array_equal(got, _plain_sums(A, x, np.zeros(m)))
+
+
+def test_newton_matrix_is_plain_sums_bit_for_bit() -> None:
+    rng = np.random.default_rng(7)
+    TsZ, J = rng.normal(size=(8, 8)), rng.normal(size=(8, 8)) * 1e6
+    got = np.empty((8, 8))
+    ek._newton_matrix(TsZ, J, got)
+    ref = np.eye(8)
+    for i in range(8):
+        for j in range(8):
+            acc = ref[i, j]
+            for u in range(8):
+                acc += TsZ[i, u] * J[u, j]
+            ref[i, j] = acc
+    np.testing.assert_array_equal(got, ref)
