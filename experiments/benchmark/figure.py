@@ -129,8 +129,8 @@ def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int,
                         label=LABELS.get(name, name))
         for k, (label, f_hz) in enumerate((orders or {}).items()):
             ax.axvline(f_hz, color="0.5", lw=0.6, ls="--")
-            ax.text(f_hz, 0.97 - 0.06 * k, f" {label}", transform=ax.get_xaxis_transform(),
-                    fontsize=7, va="top", color="0.3")
+            ax.text(f_hz, 0.03 + 0.06 * k, f" {label}", transform=ax.get_xaxis_transform(),
+                    fontsize=7, va="bottom", color="0.3")
         ax.set(xlabel="frequency (Hz)", ylabel=f"amplitude of x at {sup} (um)",
                title=f"spectrum at {sup}, last half of the episode")
         ax.legend(fontsize=8)

@@ -130,14 +130,27 @@ def _ppo_vs_velocity(case: str, cells: Mapping[str, Mapping[str, Any]]) -> list[
              if pe["return"][i] is not None and ve["return"][i] is not None
              and pe["return"][i] < ve["return"][i]]
     if worse:
-        where = ", ".join(f"(k_s {pe['seal'][i]['k_s']:.3g} N/m, mu {pe['seal'][i]['mu']:.3g}"
-                          f", linear growth {_g(pe['linear_growth_rate'][i])} 1/s)"
-                          for i in worse[:12])
         line += (f" PPO's return is lower in {len(worse)} of {len(pe['return'])} paired "
-                 f"episodes: {where}" + (" ..." if len(worse) > 12 else "") + ".")
+                 f"episodes, {_where(pe, worse)}")
+        better = [i for i in range(len(pe["return"])) if i not in worse]
+        line += (f"; at least velocity feedback's in the other {len(better)}, "
+                 f"{_where(pe, better)}." if better else ".")
     else:
         line += " PPO's return is at least velocity feedback's in every paired episode."
     return [line]
+
+
+def _where(pe: Mapping[str, Any], rows: list[int]) -> str:
+    """The seal parameters (ranges) and linear growth rates of episodes ``rows``."""
+    def rng(vals: list[float], unit: str) -> str:
+        lo, hi = min(vals), max(vals)
+        return (f"{lo:.3g}" if lo == hi else f"{lo:.3g} to {hi:.3g}") + unit
+
+    ks = [pe["seal"][i]["k_s"] for i in rows]
+    mu = [pe["seal"][i]["mu"] for i in rows]
+    g = [pe["linear_growth_rate"][i] for i in rows if pe["linear_growth_rate"][i] is not None]
+    return (f"k_s {rng(ks, ' N/m')}, mu {rng(mu, '')}"
+            + (f", uncontrolled linear growth {rng(g, ' 1/s')}" if g else ""))
 
 
 def markdown(doc: Mapping[str, Any]) -> str:

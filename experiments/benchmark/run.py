@@ -19,7 +19,9 @@ Every cell is :func:`agents.evaluate.evaluate` (docs/evaluation.md) of one agent
   per episode from the two disjoint ranges, dualrotor_gym/envs/params.py).
 
 All agents see the same env configuration (``--env-kwargs``; default: the shipped PPO
-policy's training kwargs without its split, i.e. the observation it was trained on), and,
+policy's training kwargs without those of its episode distribution (split, k_s, mu, N0,
+unbalance_scale, perturbation: the cases define the episodes), i.e. the observation it was
+trained on), and,
 through the shared seeds, the same episodes (same seal draws and initial perturbations), so
 per-episode comparisons are paired. Agents that cannot be made (ImportError while a
 controller is missing, no shipped policy) are reported as missing, never a crash.
@@ -57,8 +59,12 @@ FALLBACK_ENV_KWARGS: dict[str, Any] = {"observe_velocity": True}
 
 
 def default_env_kwargs() -> tuple[dict[str, Any], str]:
-    """The shipped PPO policy's training env kwargs without ``split`` (and where they came
-    from), else :data:`FALLBACK_ENV_KWARGS`."""
+    """The shipped PPO policy's training env kwargs without those that set the episode
+    distribution (``split`` and the reset parameters k_s, mu, N0, unbalance_scale,
+    perturbation: the cases set those), and where they came from; else
+    :data:`FALLBACK_ENV_KWARGS`."""
+    from dualrotor_gym.envs.seal_env import _RESET_KEYS
+
     try:
         from agents.ppo import CONFIG_FILE, SHIPPED_POLICY
     except ImportError as exc:
@@ -66,9 +72,10 @@ def default_env_kwargs() -> tuple[dict[str, Any], str]:
     cfg = SHIPPED_POLICY / CONFIG_FILE
     if not cfg.is_file():
         return dict(FALLBACK_ENV_KWARGS), f"fallback (no {cfg.name} in {SHIPPED_POLICY.name})"
-    kw = dict(json.loads(cfg.read_text()).get("env_kwargs", {}))
-    kw.pop("split", None)
-    return kw, f"shipped PPO policy ({SHIPPED_POLICY.name}/{CONFIG_FILE})"
+    trained = dict(json.loads(cfg.read_text()).get("env_kwargs", {}))
+    kw = {k: v for k, v in trained.items() if k not in {"split", *_RESET_KEYS}}
+    return kw, (f"the shipped PPO policy's ({SHIPPED_POLICY.name}/{CONFIG_FILE}) without its "
+                f"episode distribution {sorted(set(trained) - set(kw))}")
 
 
 def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Namespace
