@@ -13,8 +13,9 @@ On a shared, loaded machine ``--repeat k`` reports the best of ``k`` runs of eve
 figures depend on numba's threading layer: with OpenMP (``omp``, numba's first choice)
 every parallel launch waited ~8 ms for its second thread when both cores were busy with
 other processes (a fixed cost per step: ~2,000 env-steps/s at 16 envs), ``workqueue``
-did not (``--threading-layer workqueue``; the layer is process-wide, so the env does not
-set it).
+did not (``--threading-layer workqueue``; the layer is process-wide, so the env sets it
+only when asked: ``DualRotorSealVectorEnv(..., parallel=True, threading_layer=...)``).
+With both cores busy, ``parallel`` is no faster than ``serial`` (there is no idle core).
 
 The native vector env (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``,
 :class:`dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv`) is timed in the same run at
@@ -35,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from typing import Any
 
 import gymnasium as gym
 import numba
@@ -64,16 +66,19 @@ def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0) -> float:
 
 
 def vector_steps_per_second(n_envs: int, n_steps: int, parallel: bool, model: str,
-                            seed: int = 0) -> dict[str, float]:
+                            seed: int = 0, threading_layer: str | None = None
+                            ) -> dict[str, float]:
     """Env-steps per wall second of the native vector env (see the module notes)."""
     spec = gym.registry["DualRotorSeal-v0"]
     if spec.vector_entry_point is None:  # until dualrotor_gym registers it itself
         gym.registry["DualRotorSeal-v0"] = gym.envs.registration.EnvSpec(
             id=spec.id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
             vector_entry_point=VEP)
+    layer: dict[str, Any] = ({"threading_layer": threading_layer}
+                             if parallel and threading_layer else {})
     env = gym.make_vec("DualRotorSeal-v0", num_envs=n_envs,
                        vectorization_mode="vector_entry_point", model=model, k_s=1e7,
-                       parallel=parallel)
+                       parallel=parallel, **layer)
     t0 = time.perf_counter()
     env.reset(seed=seed)
     t_reset = (time.perf_counter() - t0) / n_envs
@@ -106,8 +111,7 @@ def main() -> None:
                     help="numba's threading layer for 'parallel' (see the module notes)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    if args.threading_layer != "default":  # before the first parallel launch
-        numba.config.THREADING_LAYER = args.threading_layer  # type: ignore[attr-defined]
+    layer = None if args.threading_layer == "default" else args.threading_layer
     vec: dict[str, dict[str, float]] = {}
     ours = pend = speed = 0.0
     with threadpool_limits(1):
@@ -124,7 +128,8 @@ def main() -> None:
     with threadpool_limits(1, user_api="blas"):
         for n in args.vec_envs:
             for par in (True, False):
-                r = max((vector_steps_per_second(n, args.vec_steps, par, args.model)
+                r = max((vector_steps_per_second(n, args.vec_steps, par, args.model,
+                                                 threading_layer=layer)
                          for _ in range(args.repeat)), key=lambda d: d["steps_per_s"])
                 r["ratio_to_pendulum"] = r["steps_per_s"] / pend
                 r["ratio_to_single"] = r["steps_per_s"] / ours

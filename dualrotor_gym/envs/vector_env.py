@@ -84,7 +84,7 @@ class DualRotorSealVectorEnv(VectorEnv):
         thread while both cores were busy with other processes;
         ``NUMBA_THREADING_LAYER=workqueue`` did not, and gave about the serial rate there).
         Time it on the target machine with ``experiments/bench_env.py``
-        (``--threading-layer``).
+        (``--threading-layer``); ``threading_layer`` below picks the layer.
     threading_layer : {None, "workqueue", "omp", "tbb"}
         With ``parallel``: numba's threading layer to ask for (None: numba's own choice,
         i.e. its configuration or ``NUMBA_THREADING_LAYER``). The layer is process-wide and

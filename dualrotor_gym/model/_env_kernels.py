@@ -25,8 +25,10 @@ method: it changes over one iteration by far less than the tolerance asks for, s
 iterations converge about as fast as full Newton's, each with a load-only evaluation;
 typically 2 per substep), and so is the LU factorisation of the 8x8 Newton matrix.
 
-Cost (default 60-mode reduced model, n = 78): per substep one seal Jacobian (~2.8 us) and
-one seal load (~1.2 us), two n x n BLAS products (~0.7 us each) and a few thin products.
+Cost (default 60-mode reduced model, n = 78, 5 substeps a step; measured on the 2-core
+development machine): per substep one seal Jacobian (~1.3 us) and one seal load (~0.8 us),
+two n x n BLAS products (~0.7 us each) and a few thin products; ~35 us per control step
+in all (the vector env's serial kernel; ~39 us before the seal kernels' one-face shortcut).
 The thin products run over transposed, contiguous layouts (``ZT``, ``TsT``, ...; column
 order, so every sum is formed in the order of the plain row loops ``_gemv``: the same
 result bit for bit) and the 8x8 factorisation is shared by both iterations
