@@ -25,7 +25,8 @@ the running std of the discounted return when ``norm_reward``, the default: the 
 rewards are ~1e-2 and their scale varies by orders of magnitude between stable and
 growing episodes, which PPO's value loss copes with badly unscaled).
 
-Default env kwargs (those of the shipped policy): the train split's friction range (mu in
+Default env kwargs (:data:`DEFAULT_ENV_KWARGS`; the shipped policy was trained on the
+benchmark case instead, see its README): the train split's friction range (mu in
 [0.2, 0.35]), its stiffness range widened up to the benchmark's unstable case (k_s in
 [2e7, 5e7] N/m, log-uniform; growth -2.6 .. +5.5 1/s; the test split, mu >= 0.38, stays
 disjoint), initial perturbations of 1e-7 .. 1e-6 m (instead of 1e-7: the self-excited
