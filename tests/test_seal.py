@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from seal_reference import face_state, seal_load_reference, spring_energy
 
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.model.seal import (
@@ -25,7 +26,6 @@ from dualrotor_gym.model.seal import (
     seal_linearisation,
     seal_load,
 )
-from tests.seal_reference import face_state, seal_load_reference, spring_energy
 
 P = SealParams(k_s=2e6, N0=200.0, mu=0.2, r_s=0.05)
 # option sets: the paper's face; two opposite faces with axial offsets; lateral normal load
