@@ -3,7 +3,7 @@
 ``_seal_kernels._seal_eval`` skips the offset transform ``T(d)`` when there is one face at
 ``d = 0`` (the default; the environments' case). The general path
 (``_seal_eval_faces``, through ``T = I``) adds exact zeros to every entry, which changes
-no value but turns ``-0.0`` into ``+0.0``; the shortcut does the same to ``q, qd`` (the
+no value but turns ``-0.0`` into ``+0.0``; ``_face`` does the same to ``q, qd`` (the
 face's ``atan2`` tells the two zeros apart). Compared here bit for bit (the int64 views,
 so signed zeros count) over states with full, partial and lost contact, signed-zero
 inputs, both normals and the lateral-load option.
@@ -22,10 +22,8 @@ def _general(q, qd, args):
     """Load and Jacobians through the general (transform) path."""
     (w_l, w_h, k_s, z0, mu, r_s, eps_v, sign, offset, lateral, gl_x, gl_w, n_uni) = args
     out, k, c = np.zeros(8), np.zeros((8, 8)), np.zeros((8, 8))
-    nmax = gl_x.size + n_uni
     sk._seal_eval_faces(q, qd, w_l, w_h, k_s, z0, mu, r_s, eps_v, sign, offset, lateral,
-                        gl_x, gl_w, n_uni, out, k, c, True, np.empty(nmax), np.empty(nmax),
-                        np.empty(8), np.empty(8))
+                        gl_x, gl_w, n_uni, out, k, c, True)
     return out, k, c
 
 

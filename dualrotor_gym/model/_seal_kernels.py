@@ -23,7 +23,7 @@ sinusoid), so the contact set is found in closed form: all of the circle when ``
 (uniform periodic rule of ``n_uniform`` points, exact for the trigonometric polynomial part),
 nothing when ``m <= -R`` (zero load), else the arc ``|a - phi| <= acos(-m/R)``, integrated with
 the Gauss-Legendre rule ``gl_x, gl_w`` mapped onto it, or, for an arc longer than half the
-circle, as the circle minus the gap (see :func:`contact_nodes`). The pressure vanishes at the
+circle, as the circle minus the gap (see :func:`contact_rule`). The pressure vanishes at the
 ends of the arc, so the derivative of the load is the integral of the derivative of the
 integrand over the same arc (no boundary terms): the Jacobian kernel uses the same nodes.
 """
@@ -39,62 +39,56 @@ _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts):
-    """Write quadrature nodes (rad) and weights (rad) for the contact set into ang, wts.
+def contact_rule(m, R, phi, n_gauss, n_uniform):
+    """The quadrature rule for the contact set, as ``(n_gl, base, scale, wscale, n_uni)``.
 
     The contact set is ``{a : m + R*cos(a - phi) >= 0}`` with ``R >= 0``; the rule is meant
-    for integrands ``(m + R*cos(a - phi)) * h(a)`` with ``h`` smooth and periodic. Returns the
-    number of nodes written (at most ``n_uniform + len(gl_x)``); 0 when contact is lost all
-    around. An arc of half-width ``beta = acos(-m/R) <= pi/2`` gets Gauss-Legendre directly.
-    A longer arc is written as the whole circle (uniform rule) minus its gap (Gauss-Legendre,
-    negative weights): the same integral, as the linear pressure vanishes at the arc ends, but
-    Gauss-Legendre then never spans more than half the circle (on a near-full arc it converges
-    much more slowly than the periodic rule), and the rule tends continuously to the
-    full-contact one as the gap closes.
+    for integrands ``(m + R*cos(a - phi)) * h(a)`` with ``h`` smooth and periodic. Its nodes
+    (rad) and weights (rad) are, for ``k < n_gl``, ``base + scale*gl_x[k]`` and
+    ``wscale*gl_w[k]`` (Gauss-Legendre, ``n_gl`` is 0 or ``n_gauss``), then, for
+    ``k < n_uni``, ``phi + k*h`` and ``h = 2*pi/n_uniform`` (the uniform periodic rule,
+    ``n_uni`` is 0 or ``n_uniform``); no node when contact is lost all around. An arc of
+    half-width ``beta = acos(-m/R) <= pi/2`` gets Gauss-Legendre directly. A longer arc is
+    written as the whole circle (uniform rule) minus its gap (Gauss-Legendre, negative
+    weights): the same integral, as the linear pressure vanishes at the arc ends, but
+    Gauss-Legendre then never spans more than half the circle (on a near-full arc it
+    converges much more slowly than the periodic rule), and the rule tends continuously to
+    the full-contact one as the gap closes.
     """
     if m <= -R:  # contact lost all around (includes m = R = 0: no load at all)
-        return 0
-    n = 0
+        return 0, phi, 0.0, 0.0, 0
     if m < R:
         beta = math.acos(-m / R)  # half-width of the contact arc, in (0, pi)
         if beta <= 0.5 * math.pi:
-            for k in range(gl_x.shape[0]):
-                ang[k] = phi + beta * gl_x[k]
-                wts[k] = beta * gl_w[k]
-            return gl_x.shape[0]
+            return n_gauss, phi, beta, beta, 0
         gap = math.pi - beta  # half-width of the gap, centred on phi + pi
-        for k in range(gl_x.shape[0]):
-            ang[k] = phi + math.pi + gap * gl_x[k]
-            wts[k] = -gap * gl_w[k]
-        n = gl_x.shape[0]
-    h = _TWO_PI / n_uniform  # full circle: uniform periodic rule
-    for k in range(n_uniform):
-        ang[n + k] = phi + k * h
-        wts[n + k] = h
-    return n + n_uniform
+        return n_gauss, phi + math.pi, gap, -gap, n_uniform
+    return 0, phi, 0.0, 0.0, n_uniform
 
 
 @njit(cache=True)
 def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
-          ang, wts, f, dfdq, dfdqd, want_jac):
+          f, dfdq, dfdqd, want_jac):
     """One face's load in face coordinates ``qe, qde`` into f; with want_jac its derivatives
     added to dfdq, dfdqd (zero on entry).
 
-    ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here);
-    ``ang, wts`` (``len(gl_x) + n_uniform``,): workspace. Every entry is the sum over the
+    ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here). The
+    inputs are read as ``x + 0.0`` (``-0.0`` becomes ``+0.0``, see :func:`_seal_eval`);
+    the nodes of :func:`contact_rule` are formed as needed. Every entry is the sum over the
     nodes, in their order, of the terms of the plain formulas; terms that are exact zeros
     (a derivative that vanishes, times a finite number) are left out, which changes no
     value, and the HP ring's friction rows (4, 5) are formed at the end as ``0.0 -`` the
     LP ring's (rows 0, 1): the value the mirrored sums reach (rounding is symmetric in
     sign), also for a zero sum (``+0.0`` both ways).
     """
-    xL, yL, txL, tyL, xH, yH, txH, tyH = qe[0], qe[1], qe[2], qe[3], qe[4], qe[5], qe[6], qe[7]
+    xL, yL, txL, tyL = qe[0] + 0.0, qe[1] + 0.0, qe[2] + 0.0, qe[3] + 0.0
+    xH, yH, txH, tyH = qe[4] + 0.0, qe[5] + 0.0, qe[6] + 0.0, qe[7] + 0.0
     ex = xL - xH
     ey = yL - yH
     dtx = txL - txH
     dty = tyL - tyH
-    exd = qde[0] - qde[4]
-    eyd = qde[1] - qde[5]
+    exd = (qde[0] + 0.0) - (qde[4] + 0.0)
+    eyd = (qde[1] + 0.0) - (qde[5] + 0.0)
     W = wL - wH
     c0 = -txL * ey + tyL * ex
     # sgn*dz(a) = sgn*c0 + sgn*r*dtx*sin a - sgn*r*dty*cos a = sgn*c0 + R*cos(a - phi)
@@ -103,19 +97,24 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
     R = math.hypot(bs, bc)
     phi = math.atan2(bs, bc)
     m = z0 + sgn * c0
-    n = contact_nodes(m, R, phi, gl_x, gl_w, n_uniform, ang, wts)
+    n_gl, base, scale, wscale, n_uni = contact_rule(m, R, phi, gl_x.shape[0], n_uniform)
+    h = _TWO_PI / n_uniform
     kp = k_s / _TWO_PI  # N/m per radian of arc
     ks = kp * sgn
     f0 = f1 = f2 = f3 = f6 = f7 = 0.0
-    for k in range(n):
-        a = ang[k]
-        w = wts[k]
+    for k in range(n_gl + n_uni):
+        if k < n_gl:
+            a = base + scale * gl_x[k]
+            w = wscale * gl_w[k]
+        else:
+            a = phi + (k - n_gl) * h
+            w = h
         s = math.sin(a)
         c = math.cos(a)
         XL = r * c - ex
         YL = r * s - ey
         dz = sgn * (c0 + r * dtx * s - r * dty * c)
-        p = kp * (z0 + dz)  # < 0 at nodes of the gap (see contact_nodes): intended
+        p = kp * (z0 + dz)  # < 0 at nodes of the gap (see contact_rule): intended
         vx = exd - W * r * s + wL * ey
         vy = eyd + W * r * c - wL * ex
         D = math.sqrt(vx * vx + vy * vy + eps * eps)
@@ -250,26 +249,20 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
     ``out`` and the Jacobians negated in place, with the results of the general path. There
     every sum of ``T q`` or ``T^T f`` adds exact zeros ``0*x_b`` to ``1*x_a``, starting from
     ``+0.0``: the value ``x_a + 0.0``, which is ``x_a`` except that ``-0.0`` becomes
-    ``+0.0``. That is done here to ``q, qd`` too, as it matters: ``atan2`` of the face's
+    ``+0.0``. :func:`_face` does that to ``q, qd`` too, as it matters: ``atan2`` of the face's
     tilt (:func:`_face`) tells ``-0.0`` from ``+0.0``, which would move the quadrature
-    nodes by ``pi`` at zero tilt.
+    nodes by ``pi`` at zero tilt. This path allocates nothing (the nodes are formed in
+    :func:`_face`'s loop): ~1.3 us for a Jacobian and ~0.8 us for a load with the
+    environments' 8 uniform points (2-core development machine; 2.2 and 1.0 us through
+    ``T`` before).
     """
-    nmax = gl_x.shape[0] + n_uniform
-    buf = np.empty(2 * nmax + 16)  # one allocation for all of the workspace
-    ang = buf[:nmax]
-    wts = buf[nmax:2 * nmax]
-    qe = buf[2 * nmax:2 * nmax + 8]
-    qde = buf[2 * nmax + 8:]
     out[:] = 0.0
     if want_jac:
         out_k[:, :] = 0.0
         out_c[:, :] = 0.0
     if face_sign.shape[0] == 1 and face_offset[0] == 0.0:
-        for a in range(8):
-            qe[a] = q[a] + 0.0
-            qde[a] = qd[a] + 0.0
-        _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[0], lateral, gl_x, gl_w,
-              n_uniform, ang, wts, out, out_k, out_c, want_jac)
+        _face(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign[0], lateral, gl_x, gl_w,
+              n_uniform, out, out_k, out_c, want_jac)
         if want_jac:
             for a in range(8):
                 for b in range(8):
@@ -277,19 +270,17 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
                     out_c[a, b] = 0.0 - out_c[a, b]
         return
     _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts,
-                     qe, qde)
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac)
 
 
 @njit(cache=True)
 def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, ang, wts,
-                     qe, qde):
-    """:func:`_seal_eval` for any faces, through ``T(d)``; ``out, out_k, out_c`` zeroed,
-    the rest: workspace."""
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac):
+    """:func:`_seal_eval` for any faces, through ``T(d)``; ``out, out_k, out_c`` zeroed."""
     m8 = np.empty((3, 8, 8))
-    f = np.empty(8)
+    v8 = np.empty((3, 8))
     T, fq, fqd = m8[0], m8[1], m8[2]
+    qe, qde, f = v8[0], v8[1], v8[2]
     for i in range(face_sign.shape[0]):
         _offset_matrix(face_offset[i], T)
         for a in range(8):
@@ -304,7 +295,7 @@ def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
         fq[:, :] = 0.0
         fqd[:, :] = 0.0
         _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[i], lateral, gl_x, gl_w,
-              n_uniform, ang, wts, f, fq, fqd, want_jac)
+              n_uniform, f, fq, fqd, want_jac)
         # generalised load on the nodes: T^T f; its Jacobian: T^T (df/dq_f) T
         for a in range(8):
             acc = 0.0
