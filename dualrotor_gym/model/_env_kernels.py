@@ -374,23 +374,14 @@ def seal_substep(
 def _newton_matrix(TsZ, J_nl, S0):
     """``S0 = I + TsZ J_nl`` (8x8), each entry summed over ``u`` in order (in registers)."""
     for i in range(8):
-        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
-        if i == 0:
-            s0 = 1.0
-        elif i == 1:
-            s1 = 1.0
-        elif i == 2:
-            s2 = 1.0
-        elif i == 3:
-            s3 = 1.0
-        elif i == 4:
-            s4 = 1.0
-        elif i == 5:
-            s5 = 1.0
-        elif i == 6:
-            s6 = 1.0
-        else:
-            s7 = 1.0
+        s0 = 1.0 if i == 0 else 0.0
+        s1 = 1.0 if i == 1 else 0.0
+        s2 = 1.0 if i == 2 else 0.0
+        s3 = 1.0 if i == 3 else 0.0
+        s4 = 1.0 if i == 4 else 0.0
+        s5 = 1.0 if i == 5 else 0.0
+        s6 = 1.0 if i == 6 else 0.0
+        s7 = 1.0 if i == 7 else 0.0
         for u in range(8):
             t = TsZ[i, u]
             s0 += t * J_nl[u, 0]
