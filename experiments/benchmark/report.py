@@ -176,12 +176,15 @@ def markdown(doc: Mapping[str, Any]) -> str:
     ps = doc.get("ppo_seeds")
     if ps and "training" in ps:
         tr = ps["training"]
-        failed = {k: v["error"] for k, v in tr["seeds"].items() if "error" in v}
+        failed = "".join(f" Seed {k} failed to train: {v['error'][:200]}."
+                         for k, v in tr["seeds"].items() if "error" in v)
+        walls = ", ".join(f"{v['wall_s']} s" + (" (reused)" if v.get("reused") else "")
+                          for v in tr["seeds"].values() if "wall_s" in v)
         lines += ["## PPO training seeds", "",
                   f"{len(tr['seeds'])} seeds, {tr['config']['total_timesteps']} env steps "
-                  f"each, the shipped policy's config otherwise; training + evaluation "
-                  f"{ps['wall_s']} s." + "".join(f" Seed {k} failed to train: {e[:200]}."
-                                                 for k, e in failed.items()), ""]
+                  f"each, the shipped policy's config otherwise (training env kwargs "
+                  f"`{tr['config']['env_kwargs']}`); training + evaluation "
+                  f"{ps['wall_s']} s (training per seed: {walls}).{failed}", ""]
     elif ps:
         lines += [f"PPO training seeds: not run ({ps['error']}).", ""]
     if "figure" in doc:
