@@ -264,11 +264,11 @@ def aggregate(values: ArrayLike, seed: int = 0, n_boot: int = N_BOOT) -> dict[st
 
 # ---------------------------------------------------------------------- the protocol
 def _make_env(env_id: str, split: str | None, env_kwargs: Mapping[str, Any] | None,
-              max_episode_steps: int | None) -> tuple[Any, dict[str, Any]]:
+              max_episode_steps: int | None) -> tuple[Any, dict[str, Any], int]:
+    """The env, its keyword arguments (``split`` included) and its time limit, steps."""
     import gymnasium as gym
 
     import dualrotor_gym  # noqa: F401  (registers the environments)
-    from dualrotor_gym.envs.params import SPLITS
 
     if env_kwargs is None:
         kw: dict[str, Any] = {}
@@ -277,9 +277,7 @@ def _make_env(env_id: str, split: str | None, env_kwargs: Mapping[str, Any] | No
     else:
         raise ValueError(f"env_kwargs must be a JSON object (a mapping of argument names), "
                          f"got {env_kwargs!r}")
-    if split is not None:
-        if split not in SPLITS:
-            raise ValueError(f"split must be one of {sorted(SPLITS)} or None, got {split!r}")
+    if split is not None:  # the env itself checks the name
         if "split" in kw and kw["split"] != split:
             raise ValueError(f"split {split!r} conflicts with env_kwargs['split'] = "
                              f"{kw['split']!r}")
@@ -298,7 +296,7 @@ def _make_env(env_id: str, split: str | None, env_kwargs: Mapping[str, Any] | No
         env = gym.make(env_id, max_episode_steps=int(limit), **kw)
     except TypeError as exc:  # an unknown keyword: the env's constructor says which
         raise ValueError(f"env_kwargs rejected by {env_id}: {exc}") from exc
-    return env, kw
+    return env, kw, int(limit)
 
 
 def _jsonable(v: Any) -> Any:
@@ -364,7 +362,7 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
     from agents import make_agent
 
     seeds = episode_seeds(seed, episodes)
-    env, kw = _make_env(env_id, split, env_kwargs, max_episode_steps)
+    env, kw, limit = _make_env(env_id, split, env_kwargs, max_episode_steps)
     try:
         agent = make_agent(agent_spec, env, **dict(agent_kwargs or {}))
         per: dict[str, list[Any]] = {k: [] for k in (*METRICS, "failure")}
@@ -378,7 +376,6 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
             extra["steps"].append(int(tr.t.size))
             extra["seal"].append(tr.episode_info.get("seal"))
             extra["linear_growth_rate"].append(tr.episode_info.get("growth_rate"))
-        limit = env.spec.max_episode_steps if env.spec is not None else max_episode_steps
     finally:
         env.close()
     per["failure"] = [bool(f) for f in per["failure"]]
