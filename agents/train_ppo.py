@@ -206,13 +206,10 @@ class PPOConfig:
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> PPOConfig:
-        """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored)."""
+        """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored;
+        layer-size lists become tuples in :meth:`__post_init__`)."""
         names = {f.name for f in dataclasses.fields(cls)}
-        kw = {k: v for k, v in data.items() if k in names}
-        for name in ("net_arch", "vf_arch"):
-            if name in kw:
-                kw[name] = tuple(kw[name])
-        return cls(**kw)
+        return cls(**{k: v for k, v in data.items() if k in names})
 
 
 class ActionScaleVecEnv(VecEnvWrapper):
@@ -493,7 +490,6 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     names = {f.name for f in dataclasses.fields(PPOConfig)} - {"env_id", "env_kwargs"}
     kw = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
-    kw["net_arch"], kw["vf_arch"] = tuple(kw["net_arch"]), tuple(kw["vf_arch"])
     out = args.resume or args.out
     if out is None or (args.resume and args.out and Path(args.out) != Path(args.resume)):
         print("error: give --out DIR for a new run, or --resume DIR alone")
