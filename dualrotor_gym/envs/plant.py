@@ -93,11 +93,11 @@ class SealPlant:
         self.sens_rows = rows(sensor_dofs)
         self.J_inv = J_inv
         self.JiM, self.JiD = _f64(J_inv @ model.M), _f64(J_inv @ self.D)
-        self.Z = _f64(J_inv @ self.Ts.T)
-        self.TsZ = _f64(self.Ts @ self.Z)
-        self.Za = _f64(J_inv @ self.act_rows.T)
+        Z = _f64(J_inv @ self.Ts.T)
+        self.TsZ = _f64(self.Ts @ Z)
         # the kernel's transposed layouts (see _env_kernels.env_substeps)
-        self.ZT, self.ZaT, self.TsT = _f64(self.Z.T), _f64(self.Za.T), _f64(self.Ts.T)
+        self.ZT, self.TsT = _f64(Z.T), _f64(self.Ts.T)
+        self.ZaT = _f64((J_inv @ self.act_rows.T).T)
         self.divergence_limit = float(divergence_limit)
         self.newton_tol, self.max_newton = float(newton_tol), int(max_newton)
         n_s = len(sensor_dofs)
@@ -123,15 +123,15 @@ class SealPlant:
         sysm = self.system
         ix = np.array([sysm.dof(u.rotor, u.node, "x") for u in self.unbalance], dtype=np.intp)
         n = self.q.size
-        self.Zux = _f64(self.J_inv @ self.rows(ix).T) if ix.size else np.zeros((n, 0))
-        self.Zuy = _f64(self.J_inv @ self.rows(ix + 1).T) if ix.size else np.zeros((n, 0))
         self.unb_mag = _f64([u.magnitude for u in self.unbalance])
         self.unb_phase = _f64([u.phase for u in self.unbalance])
         self.unb_rotor = np.array([0 if u.rotor == "LP" else 1 for u in self.unbalance],
                                   dtype=np.int64)
         self.unb_rows_x = self.rows(ix) if ix.size else np.zeros((0, n))
         self.unb_rows_y = self.rows(ix + 1) if ix.size else np.zeros((0, n))
-        self.ZuxT, self.ZuyT = _f64(self.Zux.T), _f64(self.Zuy.T)
+        # the kernel's (J^-1 Ux')' and (J^-1 Uy')'
+        self.ZuxT = _f64((self.J_inv @ self.unb_rows_x.T).T)
+        self.ZuyT = _f64((self.J_inv @ self.unb_rows_y.T).T)
 
     def kernel_matrices(self) -> tuple[Array, ...]:
         """The matrices of :func:`~dualrotor_gym.model._env_kernels.env_step` that depend
