@@ -95,7 +95,10 @@ def speed_env_step(
     fy = np.empty(n_unb)
     D = np.empty((n, n))
     J = np.empty((n, n))
-    B = np.empty((n, 9))
+    B = np.empty((n, 9))  # [rhs, Ts']: Ts' once (np.linalg.solve leaves B as it is)
+    for i in range(n):
+        for j in range(8):
+            B[i, j + 1] = TsT[i, j]
     alpha = np.empty(n)
     beta = np.empty(n)
     rhs = np.empty(n)
@@ -127,8 +130,6 @@ def speed_env_step(
         linear_part(M, D, Ux, Uy, Ar, alpha, beta, fx, fy, f_act, rhs, tmp)
         for i in range(n):
             B[i, 0] = rhs[i]
-            for j in range(8):
-                B[i, j + 1] = TsT[i, j]
         X = np.linalg.solve(J, B)
         for i in range(n):
             q_lin[i] = X[i, 0]
