@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from dualrotor_gym.model import _env_kernels as ek
+from dualrotor_gym.model._integrate_kernels import lu_small, lu_solve_small
 
 
 def _eliminate(A: np.ndarray, b: np.ndarray) -> None:
@@ -53,12 +54,12 @@ def test_lu_solve_is_plain_elimination_bit_for_bit(seed: int) -> None:
             A[3, 3] = 1.0
         b1, b2 = rng.normal(size=8), rng.normal(size=8)
         LU, piv = A.copy(), np.empty(8, dtype=np.int64)
-        ek.lu_small(LU, piv)
+        lu_small(LU, piv)
         for b in (b1, b2):  # one factorisation, two right-hand sides
             ref, A_work = b.copy(), A.copy()
             _eliminate(A_work, ref)
             got = b.copy()
-            ek.lu_solve_small(LU, piv, got)
+            lu_solve_small(LU, piv, got)
             np.testing.assert_array_equal(got, ref)
 
 

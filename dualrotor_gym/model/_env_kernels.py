@@ -64,9 +64,8 @@ from dualrotor_gym.model._integrate_kernels import (
 from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
 
 __all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "contact_state",
-           "env_step", "env_substeps", "linear_part", "lu_small", "lu_solve_small",
-           "newmark_predictor", "seal_substep", "seal_workspace", "step_outputs", "step_stats",
-           "substep_forces", "track_orders"]
+           "env_step", "env_substeps", "linear_part", "newmark_predictor", "seal_substep",
+           "seal_workspace", "step_outputs", "step_stats", "substep_forces", "track_orders"]
 
 
 @njit(cache=True)
