@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from dualrotor_gym.model import _seal_kernels as sk
+from dualrotor_gym.model._env_kernels import contact_state
 from dualrotor_gym.model.seal import SealFace, SealParams, kernel_args
 
 
@@ -57,8 +58,6 @@ def test_single_face_at_zero_offset_matches_general_path_bit_for_bit(normal, lat
                 ref = _general(q, qd, args)
                 for got, want in ((out, ref[0]), (k, ref[1]), (c, ref[2]), (load, ref[0])):
                     np.testing.assert_array_equal(_bits(got), _bits(want))
-                ex, ey = q[0] - q[4], q[1] - q[5]  # contact state, as in _face
-                m = p.z0 + normal * (-q[2] * ey + q[3] * ex)
-                big_r = p.r_s * np.hypot(q[2] - q[6], q[3] - q[7])
-                seen.add(2 if m <= -big_r else (0 if m >= big_r else 1))
+                _, _, _, z0, _, r_s, _, sign, offset = args[:9]
+                seen.add(contact_state(q, z0, r_s, sign, offset))
     assert seen == {0, 1, 2}  # full, partial and lost contact all compared
