@@ -13,7 +13,8 @@ Every cell is :func:`agents.evaluate.evaluate` (docs/evaluation.md) of one agent
   LQR: privileged, it reads the plant's true state), ``lqg`` (Kalman filter on the
   observations + LQR), ``ppo`` (the shipped policy); with ``--full`` also PPO trained by
   :func:`agents.train_ppo.train` with the shipped policy's config at ``--ppo-seeds`` seeds
-  (default 5; ``--ppo-steps`` overrides its training length), aggregated over the seeds;
+  (default 5; ``--ppo-steps`` overrides its training length), aggregated over the seeds
+  (recorded as ``ppo:seed_K``, the run's folder in ``--ppo-dir``: no machine path);
 - cases: ``unstable`` (``DualRotorSeal-v0`` with its default seal, k_s 5e7 N/m, mu 0.3,
   N0 50 N), ``train`` and ``test`` (``split="train"`` / ``"test"``: seal parameters drawn
   per episode from the two disjoint ranges, dualrotor_gym/envs/params.py).
@@ -78,9 +79,12 @@ def default_env_kwargs() -> tuple[dict[str, Any], str]:
                 f"episode distribution {sorted(set(trained) - set(kw))}")
 
 
-def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Namespace
-         ) -> dict[str, Any]:
-    """One evaluation, as ``{"agent", "case", "ok", "wall_s", "result" | "error"}``."""
+def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Namespace,
+         label: str | None = None) -> dict[str, Any]:
+    """One evaluation, as ``{"agent", "case", "ok", "wall_s", "result" | "error"}``;
+    ``label`` (default ``agent``) is the agent recorded in it and in its result (the
+    evaluation itself uses ``agent``)."""
+    label = label or agent
     t0 = time.perf_counter()
     kw = {**env_kwargs, **{k: v for k, v in CASES[case].items() if k != "split"}}
     try:
@@ -91,11 +95,11 @@ def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Names
     except (ImportError, FileNotFoundError, ValueError) as exc:
         # missing: a controller not implemented yet, or no shipped policy; a ValueError
         # (e.g. a policy whose spaces differ from the env's) is an error of the set-up
-        return {"agent": agent, "case": case, "ok": False,
+        return {"agent": label, "case": case, "ok": False,
                 "missing": not isinstance(exc, ValueError),
                 "error": f"{type(exc).__name__}: {exc}",
                 "wall_s": round(time.perf_counter() - t0, 2)}
-    return {"agent": agent, "case": case, "ok": True, "result": res,
+    return {"agent": label, "case": case, "ok": True, "result": {**res, "agent": label},
             "wall_s": round(time.perf_counter() - t0, 2)}
 
 
@@ -178,7 +182,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         else:
             per_case = {}
             for c in CASES:
-                seed_cells = [cell(f"ppo:{d}", c, env_kwargs, args) for d in dirs]
+                seed_cells = [cell(f"ppo:{d}", c, env_kwargs, args, label=f"ppo:{d.name}")
+                              for d in dirs]
                 per_case[c] = {"cells": seed_cells, "aggregate": seed_aggregate(seed_cells)}
             doc["ppo_seeds"] = {"training": record, "cases": per_case,
                                 "wall_s": round(time.perf_counter() - t0, 1)}
