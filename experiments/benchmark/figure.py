@@ -56,15 +56,14 @@ def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
     from agents import make_agent
 
     s0 = episode_seeds(seed, 1)[0]
+    probe = gym.make(ENV_ID, **dict(env_kwargs))
+    u: Any = probe.unwrapped
+    steps = max(1, round(seconds / u.control_dt))
+    orders = {"1x LP": u.w_op[0] / (2 * np.pi), "1x HP": u.w_op[1] / (2 * np.pi)}
+    probe.close()
     out: dict[str, EpisodeTrace] = {}
     missing: dict[str, str] = {}
-    orders: dict[str, float] = {}
     for name in agents:
-        env = gym.make(ENV_ID, **dict(env_kwargs))
-        u: Any = env.unwrapped
-        steps = max(1, round(seconds / u.control_dt))
-        orders = {"1x LP": u.w_op[0] / (2 * np.pi), "1x HP": u.w_op[1] / (2 * np.pi)}
-        env.close()
         env = gym.make(ENV_ID, max_episode_steps=steps, **dict(env_kwargs))
         try:
             agent = make_agent(name, env)
