@@ -186,15 +186,21 @@ def make_figure(env_kwargs: Mapping[str, Any], seed: int = 0, out: Path = FIGURE
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seed", type=int, default=0, help="protocol seed (default 0)")
-    p.add_argument("--env-kwargs", default='{"observe_velocity": true}',
-                   help="env kwargs as JSON (default: the shipped PPO's observations)")
+    p.add_argument("--env-kwargs", default=None,
+                   help="env kwargs as JSON (default: run.py's, the shipped PPO's "
+                        "observations)")
     p.add_argument("--seconds", type=float, default=SECONDS, help="episode length, s")
     p.add_argument("--out", type=Path, default=FIGURES)
     args = p.parse_args(argv)
-    import json
+    if args.env_kwargs is None:
+        from run import default_env_kwargs
 
-    path, missing, _ = make_figure(json.loads(args.env_kwargs), args.seed, args.out,
-                                   args.seconds)
+        env_kwargs = default_env_kwargs()[0]
+    else:
+        import json
+
+        env_kwargs = json.loads(args.env_kwargs)
+    path, missing, _ = make_figure(env_kwargs, args.seed, args.out, args.seconds)
     print(f"wrote {path}" + (f" (left out: {', '.join(missing)})" if missing else ""))
     return 0
 
