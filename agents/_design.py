@@ -78,12 +78,9 @@ def nominal_seal(env: Any) -> SealParams:
     ranges (arithmetic for ``mu``, ``N0``; geometric for ``k_s``, N/m), with the contact
     radius (m) and quadrature the env uses."""
     u = seal_env(env)
-    spec = u.system.spec.seal
-    r_s = spec.r_s if spec is not None and spec.r_s else 0.04
     return SealParams(k_s=nominal(u.ranges["k_s"], True),
                       N0=nominal(u.ranges["N0"], False), mu=nominal(u.ranges["mu"], False),
-                      r_s=r_s,
-                      n_uniform=u.seal_n_uniform)
+                      r_s=u.seal_radius, n_uniform=u.seal_n_uniform)
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,8 +168,8 @@ def design_model(env: Any, n_modes: int | None = None, outputs: str = "displacem
         if not (isinstance(model, ReducedModel) and model.n_modes == n_modes):
             model = reduce_model(u.system, int(n_modes))
     seal = nominal_seal(u)
-    act = np.array([d for b in u.actuators for d in u.system.bearing_dofs(b)], dtype=np.intp)
-    sen = np.array([d for b in u.sensors for d in u.system.bearing_dofs(b)], dtype=np.intp)
+    act = np.array(u.actuator_dofs, dtype=np.intp)
+    sen = np.array(u.sensor_dofs, dtype=np.intp)
     cont = state_space(model, u.w_op[0], u.w_op[1], act, sen, seal=seal, outputs=outputs)
     fl = float(u.force_limit)
     cont = StateSpace(cont.A, cont.B * fl, cont.C, act, sen, outputs)

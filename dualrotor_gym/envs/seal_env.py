@@ -193,6 +193,10 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             raise ParameterError("actuators and sensors must name at least one support")
         act = [d for b in self.actuators for d in sysm.bearing_dofs(b)]
         sens = [d for b in self.sensors for d in sysm.bearing_dofs(b)]
+        #: physical DOFs of the actuator forces and of the sensed displacements
+        self.actuator_dofs, self.sensor_dofs = tuple(act), tuple(sens)
+        #: seal contact radius, m: the rotor file's [seal] r_s, else 0.04
+        self.seal_radius = float(sysm.spec.seal.r_s or 0.04)
         self.model: RotorSystem | ReducedModel = (reduce_model(sysm, n_modes)
                                                   if model == "reduced" else sysm)
         self.w_op = (rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm))
@@ -277,8 +281,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         val = {k: sample(check_value(k, opts.get(k, r), positive=k in ("k_s", "N0")), rng,
                          log=k == "k_s") for k, r in self.ranges.items()}
         p = self.plant
-        spec_seal = self.system.spec.seal
-        r_s = spec_seal.r_s if spec_seal is not None and spec_seal.r_s else 0.04
+        r_s = self.seal_radius
         p.set_seal(SealParams(k_s=val["k_s"], N0=val["N0"], mu=val["mu"], r_s=r_s,
                               n_uniform=self.seal_n_uniform))
         unb = [Unbalance(r, n, val["unbalance_scale"] * m, ph)
