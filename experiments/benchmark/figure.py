@@ -27,13 +27,14 @@ named in the figure's title. Writes ``benchmark_unstable.png`` in ``--out`` (def
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from agents.evaluate import GROWTH_WINDOW_S, EpisodeTrace, episode_seeds, rollout
+from agents.evaluate import GROWTH_WINDOW_S, EpisodeTrace, episode_metrics, episode_seeds, rollout
 from dualrotor_gym.analysis.spectra import amplitude_spectrum
 
 HERE = Path(__file__).resolve().parent
@@ -153,18 +154,18 @@ def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int,
 
 def summary(tr: Mapping[str, EpisodeTrace]) -> dict[str, dict[str, Any]]:
     """Per agent: final status, episode end (s), non-synchronous RMS of the last 0.5 s
-    (m), peak radial amplitude (m)."""
+    (m), peak radial amplitude (m: the protocol's ``peak_m``,
+    :func:`agents.evaluate.episode_metrics`)."""
     out = {}
     for name, t in tr.items():
         dt = float(np.median(np.diff(t.t))) if t.t.size > 1 else 1.0
         tail = t.residual[-max(1, round(0.5 / dt)):]
         tail = tail[np.all(np.isfinite(tail), axis=1)]
-        x = t.displacement[np.all(np.isfinite(t.displacement), axis=1)]
+        peak = episode_metrics(t)["peak_m"]
         out[name] = {"status": t.status, "t_end_s": float(t.t[-1]) if t.t.size else 0.0,
                      "nonsync_rms_last_0.5s_m": float(np.sqrt(np.mean(tail ** 2)))
                      if tail.size else None,
-                     "peak_m": float(np.hypot(x[:, 0::2], x[:, 1::2]).max())
-                     if x.size else None}
+                     "peak_m": peak if math.isfinite(peak) else None}
     return out
 
 
