@@ -13,6 +13,7 @@ from gymnasium.vector import AutoresetMode
 import dualrotor_gym  # noqa: F401  (registers the environments)
 from dualrotor_gym.envs import DualRotorSealEnv
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
+from dualrotor_gym.model._env_vector_kernels import CHUNK
 
 ID = "DualRotorSeal-v0"
 VEP = "dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv"
@@ -20,14 +21,17 @@ VEP = "dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv"
 KW: dict[str, Any] = {"k_s": (1e7, 5e7), "mu": (0.2, 0.35), "sensor_noise": 1e-7,
                       "observe_velocity": True, "observe_action": True}
 N = 3
-# Tolerance vector vs sync: each rotor runs the same compiled single-env kernel on row views
-# of the batch arrays, the same reset code and the same random streams; what can differ is
-# round-off only: BLAS may take another SIMD path for the rows' alignment inside np.dot, and
-# the effort term sums a.a with einsum instead of np.dot (a few ulp of float64). On a stable
-# or slowly growing seal such differences stay ~1e-15 relative over these runs; after the
-# float32 cast of the observation that is at most one float32 ulp (1.2e-7 relative).
-# Observed: bitwise equal. RTOL 1e-6 on observations, 1e-10 on rewards leave that room and
-# still fail on any real difference (a wrong stream, a missed step, a wrong parameter).
+# Tolerance vector vs sync: the same scheme, reset code and random streams, but the batched
+# kernel forms each substep's linear part as one matrix-matrix product per chunk of rotors
+# (_env_vector_kernels), the single env as matrix-vector products: the sums run in another
+# order, so the two differ by round-off (~1e-16 relative per substep), carried along by the
+# dynamics and the Newton iterations. After the float32 cast of the observation that is at
+# most one float32 ulp (1.2e-7 relative). Info arrays are compared relative to their own
+# largest entry (a residual near zero by cancellation carries the round-off of the signal it
+# was taken from). Observed in test_vector_equals_sync_vector_env: float32 observations
+# equal, rewards within 2.4e-12 relative, infos within 1.1e-12 of their scale. RTOL 1e-6 on
+# observations, 1e-10 on rewards and infos leave that room and still fail on any real
+# difference (a wrong stream, a missed step, a wrong parameter: those differ at 1e-3 or more).
 OBS_RTOL, OBS_ATOL, REW_RTOL = 1e-6, 1e-6, 1e-10
 
 
@@ -62,7 +66,9 @@ def assert_info_equal(a: dict[str, Any], b: dict[str, Any], path: str = "") -> N
         if va.dtype == object or va.dtype == np.bool_:
             assert list(va) == list(vb), (path, k, va, vb)
         else:
-            np.testing.assert_allclose(va, vb, rtol=REW_RTOL, atol=1e-30, err_msg=f"{path}.{k}")
+            scale = float(np.max(np.abs(vb))) if vb.size else 0.0
+            np.testing.assert_allclose(va, vb, rtol=REW_RTOL, atol=REW_RTOL * scale,
+                                       err_msg=f"{path}.{k}")
 
 
 def run_both(vec: Any, sync: Any, actions: list[np.ndarray], seed: int
@@ -153,9 +159,12 @@ def test_spaces_dtypes_and_deterministic_reset() -> None:
 
 
 def test_parallel_and_serial_kernels_agree() -> None:
-    envs = [DualRotorSealVectorEnv(4, parallel=p, k_s=(2e7, 6e7)) for p in (True, False)]
+    """Bit for bit, over three chunks of rotors (the last one partial): every chunk does the
+    same products whichever thread runs it."""
+    n = 2 * CHUNK + 3
+    envs = [DualRotorSealVectorEnv(n, parallel=p, k_s=(2e7, 6e7)) for p in (True, False)]
     rng = np.random.default_rng(3)
-    acts = [rng.uniform(-1, 1, (4, 4)).astype(np.float32) for _ in range(40)]
+    acts = [rng.uniform(-1, 1, (n, 4)).astype(np.float32) for _ in range(25)]
     res = []
     for e in envs:
         e.reset(seed=2)

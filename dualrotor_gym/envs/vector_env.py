@@ -1,14 +1,19 @@
 """Native batched ``DualRotorSeal-v0``: ``N`` rotors stepped by one numba call per step.
 
 :class:`DualRotorSealVectorEnv` is what ``gymnasium.make_vec("DualRotorSeal-v0",
-num_envs=N, vectorization_mode="vector_entry_point", **kwargs)`` builds. It is
-observation-for-observation the :class:`~gymnasium.vector.SyncVectorEnv` of ``N``
-``gymnasium.make("DualRotorSeal-v0", **kwargs)`` (same seeds, same per-env random
-streams, same infos with ``_key`` masks, ``NEXT_STEP`` autoreset, truncation after
-``max_episode_steps``), but the model is built once, the matrices that depend only on the
+num_envs=N, vectorization_mode="vector_entry_point", **kwargs)`` builds. It is the
+:class:`~gymnasium.vector.SyncVectorEnv` of ``N`` ``gymnasium.make("DualRotorSeal-v0",
+**kwargs)`` (same seeds, same per-env random streams, same infos with ``_key`` masks,
+``NEXT_STEP`` autoreset, truncation after ``max_episode_steps``; the same values to
+round-off, see below), but the model is built once, the matrices that depend only on the
 model and the speeds are shared, and a step is one call of
 :func:`dualrotor_gym.model._env_vector_kernels.env_step_batch` (``parallel=True``: its
-``prange`` twin) over the per-rotor states, instead of ``N`` Python ``step`` calls.
+``prange`` twin) over the per-rotor states, instead of ``N`` Python ``step`` calls. That
+kernel steps the rotors in lockstep, in chunks of 8, with each substep's linear part one
+matrix-matrix product per chunk (the single env: matrix-vector products per rotor); the
+sums run in another order, so observations and rewards agree with the single env's to
+round-off (rewards ~1e-12 relative over an episode), not bit for bit. Serial and parallel
+kernels agree bit for bit.
 
 Resets (episode start, autoreset) run the single environment's own ``reset`` on a
 template :class:`~dualrotor_gym.envs.seal_env.DualRotorSealEnv` with the env's random
@@ -136,7 +141,9 @@ class DualRotorSealVectorEnv(VectorEnv):
         self.observation_space = batch_space(t.observation_space, n)
         self.action_space = batch_space(t.action_space, n)
         p = t.plant
-        self._state = {k: np.zeros((n, *np.shape(getattr(p, k)))) for k in _PLANT_STATE}
+        self._state = {k: np.zeros((n, *np.shape(getattr(p, k))), dtype=getattr(p, k).dtype)
+                       for k in _PLANT_STATE}
+        self._CT: tuple[Any, NDArray[np.float64]] | None = None  # see _linear_operator
         self._stats = np.zeros((n, 4))
         self._kinfo = np.zeros((n, 1))
         self._codes = np.full(n, _ek.OK, dtype=np.int64)
@@ -237,8 +244,8 @@ class DualRotorSealVectorEnv(VectorEnv):
         p = t.plant
         assert self._seal is not None
         kernel = _batch_parallel if self.parallel else _batch
-        kernel(active, self._codes, *p.kernel_matrices(), p.dt, p.w[0], p.w[1], st["q"],
-               st["v"], st["a"], st["theta"], st["g"],
+        kernel(active, self._codes, self._linear_operator(), p.ZT, p.TsZ, p.dt, p.w[0], p.w[1],
+               st["q"], st["v"], st["a"], st["theta"], st["g"], st["jac"], st["jpiv"],
                p.n_sub, self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"], st["u_cmd"],
                p.lag, *self._seal, p.newton_tol, p.max_newton, p.sens_rows,
                p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"], p.mu_track,
@@ -270,6 +277,16 @@ class DualRotorSealVectorEnv(VectorEnv):
             infos = self._add_info(infos, self._reset_one(int(i), None, None), int(i))
         self._autoreset = terminated | truncated
         return self._obs.copy(), rewards, terminated, truncated, infos
+
+    def _linear_operator(self) -> NDArray[np.float64]:
+        """The batched kernel's ``CT`` (:func:`~dualrotor_gym.model._env_vector_kernels.
+        linear_operator`) for the template plant's matrices now; rebuilt when the plant's
+        unbalance rows have been recomputed (every reset sets the episode's unbalance)."""
+        p = self.template.plant
+        if self._CT is None or self._CT[0] is not p.ZuxT:
+            JiM, JiD, ZuxT, ZuyT, ZaT, _, _, _ = p.kernel_matrices()
+            self._CT = (p.ZuxT, _evk.linear_operator(JiM, JiD, ZuxT, ZuyT, ZaT, p.Ts))
+        return self._CT[1]
 
     def _observe(self, ok: NDArray[np.bool_], a: NDArray[np.float64]) -> None:
         """Write the observations of the envs that stepped fine (as the single env's)."""

@@ -19,11 +19,13 @@ and ``g`` the seal load at the solution. Newton runs on the 8 seal DOFs ``y = Ts
 (``y = Ts q_lin + TsZ F(y, c1 y + Ts beta_n)``), starting from the seal load extrapolated
 from the two previous substeps, so the n-dimensional work is a few matrix-vector products
 per substep (``J^-1 M``, ``J^-1 D`` and ``J^-1`` times the load rows are precomputed) and
-Newton's iterations cost one seal evaluation plus an 8x8 solve each. The seal's Jacobian is
-evaluated at the starting guess only and kept over the substep's iterations (a chord
-method: it changes over one iteration by far less than the tolerance asks for, so the
-iterations converge about as fast as full Newton's, each with a load-only evaluation;
-typically 2 per substep), and so is the LU factorisation of the 8x8 Newton matrix.
+Newton's iterations cost one seal evaluation plus an 8x8 solve each. The seal's Jacobian
+and the LU factors of the 8x8 Newton matrix are kept from substep to substep and from
+step to step (a chord method, :func:`seal_newton`; the caller holds the cache): over full
+contact the load is nearly affine in the seal DOFs, one Jacobian serves a whole episode
+and a substep costs two load evaluations; when the kept Jacobian does not converge within
+a few iterations the substep restarts with a fresh one, the iteration of a fresh Jacobian
+every substep. The solution meets Newton's tolerance either way.
 
 Cost (default 60-mode reduced model, n = 78, 5 substeps a step; measured on the 2-core
 development machine): per substep one seal Jacobian (~1.3 us) and one seal load (~0.8 us),
@@ -63,8 +65,9 @@ from dualrotor_gym.model._integrate_kernels import (
 )
 from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
 
-__all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "contact_state",
-           "env_step", "env_substeps", "linear_part", "newmark_predictor", "seal_substep",
+__all__ = ["BETA", "DIVERGED", "GAMMA", "JAC_FRESH", "JAC_KEPT", "JAC_NONE", "NON_FINITE",
+           "NO_CONVERGENCE", "OK", "contact_state", "env_step", "env_substeps",
+           "jacobian_cache", "linear_part", "newmark_predictor", "seal_newton", "seal_substep",
            "seal_workspace", "step_outputs", "step_stats", "substep_forces", "track_orders"]
 
 
@@ -142,7 +145,7 @@ def _seal_rows(TsT, x1, x2, out1, out2):
 @njit(cache=True)
 def env_substeps(
     JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
-    q, v, a, theta, g, n_sub,
+    q, v, a, theta, g, jac, jpiv, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
@@ -172,6 +175,9 @@ def env_substeps(
     g : (2, 8)
         Seal load at the current and the previous substep (N, N m), extrapolated for
         Newton's starting guess; updated in place.
+    jac, jpiv : (2, 8, 8), (9,) int64
+        Newton's Jacobian cache (:func:`seal_newton`), updated in place; from
+        :func:`jacobian_cache` at an episode's start.
     n_sub : int
         Number of substeps.
     unb_mag, unb_phase, unb_rotor : (n_unb,)
@@ -207,7 +213,7 @@ def env_substeps(
     tmp = np.empty(n)
     fx = np.empty(unb_mag.shape[0])
     fy = np.empty(unb_mag.shape[0])
-    w8, m8, piv = seal_workspace()
+    w8, m8 = seal_workspace()
     for _ in range(n_sub):
         substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, f_act,
                        u_cmd, lag)
@@ -216,7 +222,7 @@ def env_substeps(
         code = seal_substep(
             q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
             k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv)
+            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv)
         if code != OK:
             return code
     step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal)
@@ -225,8 +231,16 @@ def env_substeps(
 
 @njit(cache=True)
 def seal_workspace():
-    """Workspace ``(w8, m8, piv)`` of :func:`seal_substep`."""
-    return np.empty((6, 8)), np.empty((4, 8, 8)), np.empty(8, dtype=np.int64)
+    """Workspace ``(w8, m8)`` of :func:`seal_newton`."""
+    return np.empty((7, 8)), np.empty((2, 8, 8))
+
+
+@njit(cache=True)
+def jacobian_cache():
+    """An empty Jacobian cache ``(jac, jpiv)`` of :func:`seal_newton` (``JAC_NONE``)."""
+    jpiv = np.zeros(9, dtype=np.int64)
+    jpiv[8] = JAC_NONE
+    return np.zeros((2, 8, 8)), jpiv
 
 
 @njit(cache=True)
@@ -280,37 +294,79 @@ def newmark_predictor(h, q, v, a, alpha, beta):
         beta[j] = v[j] + h * (1.0 - GAMMA) * a[j] - h * GAMMA * alpha[j]
 
 
+# Newton's Jacobian cache (``jpiv[8]``): none yet / evaluated in this substep / kept from an
+# earlier substep (see :func:`seal_newton`)
+JAC_NONE, JAC_FRESH, JAC_KEPT = 0, 1, 2
+KEPT_ITERATIONS = 3  # iterations allowed on a kept Jacobian before restarting with a fresh one
+
+
 @njit(cache=True)
 def seal_substep(
     q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv,
+    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv,
 ):
     """The seal part of one substep, given its linear solution ``q_lin`` (without the seal
-    load): Newton on the seal DOFs, the new state ``q, v, a`` (in place), the monitored DOFs
-    into ``out_y`` and the divergence check; a status code.
+    load): the seal rows ``Ts q_lin`` and ``Ts beta``, then :func:`seal_newton`; a status
+    code. ``TsT = Ts'`` (n, 8); the other arguments are :func:`seal_newton`'s."""
+    _seal_rows(TsT, q_lin, beta, w8[1], w8[2])
+    return seal_newton(
+        q_lin, alpha, beta, ZT, TsZ, c0, c1, w_lp, w_hp, q, v, a, g,
+        k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+        newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv)
 
-    ``ZT, TsZ, TsT``, ``c0 = 1/(beta h^2)``, ``c1 = gamma/(beta h)``: as for
+
+@njit(cache=True)
+def seal_newton(
+    q_lin, alpha, beta, ZT, TsZ, c0, c1, w_lp, w_hp, q, v, a, g,
+    k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv,
+):
+    """Newton on the seal DOFs given ``q_lin`` and the seal rows ``ys = Ts q_lin``,
+    ``sb = Ts beta`` (in ``w8[1]``, ``w8[2]``), the new state ``q, v, a`` (in place), the
+    monitored DOFs into ``out_y`` and the divergence check; a status code.
+
+    ``ZT, TsZ``, ``c0 = 1/(beta h^2)``, ``c1 = gamma/(beta h)``: as for
     :func:`env_substeps`; ``g`` (2, 8): the seal loads of the two previous substeps
-    (extrapolated for the starting guess, updated in place). ``w8`` (6, 8), ``m8``
-    (4, 8, 8), ``piv`` (8,) int64: workspace; ``w8[0]`` holds the seal DOFs afterwards.
+    (extrapolated for the starting guess, updated in place). ``w8`` (7, 8) and ``m8``
+    (2, 8, 8): workspace (:func:`seal_workspace`); ``w8[0]`` holds the seal DOFs afterwards.
+
+    ``jac`` (2, 8, 8) and ``jpiv`` (9,) int64 are Newton's Jacobian cache, kept by the
+    caller between substeps and control steps: the seal's load Jacobian
+    ``J_nl = K_nl + c1 C_nl`` and the LU factors of ``I + TsZ J_nl`` with their pivots
+    (``jpiv[:8]``) and, in ``jpiv[8]``, ``JAC_NONE`` (nothing yet: set it so at an episode's
+    start), ``JAC_FRESH`` or ``JAC_KEPT``. The iteration is a chord method: it runs on the
+    kept Jacobian (one load evaluation per iteration) as long as that converges within
+    ``KEPT_ITERATIONS`` iterations, steadily and finitely; otherwise it restarts from the
+    starting guess with the Jacobian evaluated there, which is the same iteration as with a
+    fresh Jacobian every substep (kept for the substep's remaining iterations). Over full
+    contact the load is nearly affine in the seal DOFs and one Jacobian serves many
+    substeps; either way the solution meets the same tolerance.
     """
-    y, ys, sb, vs, fnl, res = w8[0], w8[1], w8[2], w8[3], w8[4], w8[5]
-    k_nl, c_nl, J_nl, S0 = m8[0], m8[1], m8[2], m8[3]
+    y, ys, sb, vs, fnl, res, y0 = w8[0], w8[1], w8[2], w8[3], w8[4], w8[5], w8[6]
+    k_nl, c_nl = m8[0], m8[1]
+    J_nl, S0 = jac[0], jac[1]
+    piv = jpiv[:8]
     n = q.shape[0]
-    _seal_rows(TsT, q_lin, beta, ys, sb)
     for i in range(8):  # starting guess: the load extrapolated linearly in time
         gg = g[0, i]
         g[0, i] = 2.0 * gg - g[1, i]
         g[1, i] = gg
     for i in range(8):
-        y[i] = ys[i]
-    _gemv(TsZ, g[0], y, True)
+        y0[i] = ys[i]
+    _gemv(TsZ, g[0], y0, True)
+    for i in range(8):
+        y[i] = y0[i]
+    if jpiv[8] == JAC_FRESH:
+        jpiv[8] = JAC_KEPT
     converged = False
-    for it in range(max_newton):
+    dy_prev = math.inf
+    kept_its = 0  # iterations on a kept Jacobian (at most KEPT_ITERATIONS)
+    fresh_its = 0  # iterations on a fresh one (at most max_newton)
+    while True:
         for i in range(8):
             vs[i] = c1 * y[i] + sb[i]
-        if it == 0:  # Jacobian at the starting guess, kept for the substep (chord)
+        if jpiv[8] == JAC_NONE:  # Jacobian at this iterate, kept from now on (chord)
             seal_jacobian_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
                                  face_offset, lateral, gl_x, gl_w, n_uniform, fnl, k_nl,
                                  c_nl)
@@ -320,6 +376,7 @@ def seal_substep(
                     J_nl[i, j] = k_nl[i, j] + c1 * c_nl[i, j]
             _newton_matrix(TsZ, J_nl, S0)
             lu_small(S0, piv)
+            jpiv[8] = JAC_FRESH
         else:
             seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
                              face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
@@ -342,11 +399,25 @@ def seal_substep(
             for j in range(8):
                 acc -= J_nl[i, j] * res[j]
             g[0, i] = acc
-        if not _all_finite(y):
-            break
-        if dy_max <= newton_tol * max(y_max, 1e-12):
+        finite = _all_finite(y)
+        done = finite and dy_max <= newton_tol * max(y_max, 1e-12)
+        if jpiv[8] == JAC_KEPT:
+            kept_its += 1
+            if not done and (not finite or dy_max > 0.5 * dy_prev
+                             or kept_its == KEPT_ITERATIONS):
+                # the kept Jacobian does not serve: restart at the guess with a fresh one
+                jpiv[8] = JAC_NONE
+                for i in range(8):
+                    y[i] = y0[i]
+                continue
+        else:
+            fresh_its += 1
+        if done:
             converged = True
             break
+        if not finite or fresh_its >= max_newton:
+            break
+        dy_prev = dy_max
     _add_cols(ZT, g[0], q_lin)
     for j in range(n):
         q[j] = q_lin[j]
@@ -438,7 +509,7 @@ def contact_state(y, z0, r_s, face_sign, face_offset):
 @njit(cache=True)
 def env_step(
     JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
-    q, v, a, theta, g, n_sub,
+    q, v, a, theta, g, jac, jpiv, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
@@ -453,8 +524,8 @@ def env_step(
     channel pairs (m), and the seal's :func:`contact_state`.
     """
     code = env_substeps(
-        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, n_sub,
-        unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
+        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, jac, jpiv,
+        n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
         k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
         newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, info)
     if code == OK:

@@ -44,6 +44,7 @@ from dualrotor_gym.model._env_kernels import (
     BETA,
     GAMMA,
     OK,
+    jacobian_cache,
     linear_part,
     newmark_predictor,
     seal_substep,
@@ -106,7 +107,8 @@ def speed_env_step(
     q_lin = np.empty(n)
     ZT = np.empty((8, n))
     TsZ = np.empty((8, 8))
-    w8, m8, piv = seal_workspace()
+    w8, m8 = seal_workspace()
+    jac, jpiv = jacobian_cache()  # Newton's Jacobian kept over this step's substeps
     for _ in range(n_sub):
         w_lp = w[0] + h * wd[0]
         w_hp = w[1] + h * wd[1]
@@ -144,7 +146,7 @@ def speed_env_step(
         code = seal_substep(
             q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
             k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, piv)
+            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv)
         w[0] = w_lp
         w[1] = w_hp
         if code != OK:
