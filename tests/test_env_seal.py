@@ -87,6 +87,33 @@ def test_partial_contact_equals_simulate() -> None:
                                atol=KERNEL_RTOL * np.max(np.abs(ref)))  # observed 5e-12
 
 
+def test_newton_jacobian_is_kept_over_full_contact_and_renewed_when_it_must() -> None:
+    """The chord cache of _env_kernels.seal_newton: a reset empties it; over full contact
+    (k_s 1e7, small state) the Jacobian of the first substep serves the whole run (its bits
+    unchanged); over strongly nonlinear partial contact (the run of
+    test_partial_contact_equals_simulate, which checks the values) it is renewed."""
+    from dualrotor_gym.model import _env_kernels as ek
+
+    e = DualRotorSealEnv(k_s=1e7, perturbation=1e-6)
+    e.reset(seed=1)
+    assert e.plant.jpiv[8] == ek.JAC_NONE
+    e.step(ZERO)
+    kept = e.plant.jac.copy()
+    assert e.plant.jpiv[8] == ek.JAC_KEPT and np.any(kept != 0.0)
+    for _ in range(200):
+        _, _, _, _, info = e.step(ZERO)
+        assert info["contact"] == "full"
+    np.testing.assert_array_equal(e.plant.jac, kept)
+    e = DualRotorSealEnv(k_s=5e7, mu=0.5, perturbation=2e-5, rub_clearance=1e-3)
+    e.reset(seed=4)
+    renewed = 0
+    for _ in range(600):
+        before = e.plant.jac.copy()
+        e.step(ZERO)
+        renewed += not np.array_equal(e.plant.jac, before)
+    assert 0 < renewed < 600  # renewed where needed, not every step
+
+
 class ConstantForce:
     """A constant force on given DOFs as a NonlinearForce of simulate(). The first call is
     simulate's initial acceleration at t = 0, where the env's actuators are still at zero

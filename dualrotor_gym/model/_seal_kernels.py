@@ -102,15 +102,36 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
     kp = k_s / _TWO_PI  # N/m per radian of arc
     ks = kp * sgn
     f0 = f1 = f2 = f3 = f6 = f7 = 0.0
+    # uniform nodes phi + j*h, j < n_uni: with n_uni = 4*m they are taken as the quarter
+    # turns of the first m = n_uni/4, node t + q*m as (t, q) (t outer), whose cosines and sines are
+    # those of node t swapped and negated, exactly: one sine and cosine per four nodes
+    quarters = n_uni > 0 and n_uni % 4 == 0
+    cu = su = 0.0
     for k in range(n_gl + n_uni):
         if k < n_gl:
             a = base + scale * gl_x[k]
             w = wscale * gl_w[k]
+            s = math.sin(a)
+            c = math.cos(a)
+        elif quarters:
+            w = h
+            t, qq = divmod(k - n_gl, 4)
+            if qq == 0:
+                a = phi + t * h
+                cu = math.cos(a)
+                su = math.sin(a)
+                c, s = cu, su
+            elif qq == 1:  # + pi/2
+                c, s = -su, cu
+            elif qq == 2:  # + pi
+                c, s = -cu, -su
+            else:  # + 3 pi/2
+                c, s = su, -cu
         else:
             a = phi + (k - n_gl) * h
             w = h
-        s = math.sin(a)
-        c = math.cos(a)
+            s = math.sin(a)
+            c = math.cos(a)
         XL = r * c - ex
         YL = r * s - ey
         dz = sgn * (c0 + r * dtx * s - r * dty * c)
@@ -252,9 +273,9 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
     ``+0.0``. :func:`_face` does that to ``q, qd`` too, as it matters: ``atan2`` of the face's
     tilt (:func:`_face`) tells ``-0.0`` from ``+0.0``, which would move the quadrature
     nodes by ``pi`` at zero tilt. This path allocates nothing (the nodes are formed in
-    :func:`_face`'s loop): ~1.3 us for a Jacobian and ~0.8 us for a load with the
-    environments' 8 uniform points (2-core development machine; 2.2 and 1.0 us through
-    ``T`` before).
+    :func:`_face`'s loop): ~0.9 us for a Jacobian and ~0.6 us for a load with the
+    environments' 8 uniform points over full contact (2-core development machine; 1.1 and
+    0.7 us with a sine and cosine per node, 2.2 and 1.0 us through ``T``).
     """
     out[:] = 0.0
     if want_jac:
