@@ -1,7 +1,7 @@
 """The env kernel's fast small-matrix helpers give bit for bit the results of the plain ones.
 
 ``env_substeps`` uses column-ordered products (``_add_cols``, ``_seal_rows``) instead of
-``_gemv``, and one LU factorisation for both Newton iterations of a substep
+``_gemv``, and one LU factorisation for all Newton iterations on a Jacobian
 (``lu_small``/``lu_solve_small``, which the integrator uses too) instead of eliminating on
 ``[A | b]`` per right-hand side (:func:`_eliminate`, plain Python); each is written to
 perform the same floating-point operations in the same order, so the comparisons are exact.

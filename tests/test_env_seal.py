@@ -51,10 +51,15 @@ def reference(e: DualRotorSealEnv, n_steps: int, **kw: Any) -> NDArray[np.float6
 
 
 # Tolerance of env-kernel vs simulate(): the env kernel solves each step's Newton system on
-# the 8 seal DOFs with J^-1 M, J^-1 D precomputed and a linear load extrapolation as its
-# start, the simulate() engines on all DOFs; both converge to the same discrete solution to
+# the 8 seal DOFs with J^-1 M, J^-1 D precomputed, a linear load extrapolation as its start
+# and a chord iteration on a Jacobian kept across substeps that stops at Newton's tolerance
+# (by the increment or by the increment times the measured contraction rate), the simulate()
+# engines run full Newton on all DOFs; both converge to the same discrete solution to
 # Newton's tolerance (1e-10 relative per step) plus round-off amplified by cond(J) (small).
-# Observed <= 1e-12 of the peak over 400 steps; 1e-9 leaves room and is far below physics.
+# Observed: 7.5e-13 of the peak (reduced, 400 steps), 2.3e-12 (full, 100 steps), 2.6e-13
+# (constant force), 8.9e-11 over the strongly nonlinear partial contact run (there the kept
+# Jacobian's first-order load update carries its error); 1e-9 leaves room for the
+# accumulation over other runs and is far below physics.
 KERNEL_RTOL = 1e-9
 
 
@@ -84,14 +89,15 @@ def test_partial_contact_equals_simulate() -> None:
     ref = reference(e, 600, forces=[SealForce(e.plant.params, e.system.seal_dofs())],
                     engine="numba")
     np.testing.assert_allclose(np.array(got), ref, rtol=0,
-                               atol=KERNEL_RTOL * np.max(np.abs(ref)))  # observed 5e-12
+                               atol=KERNEL_RTOL * np.max(np.abs(ref)))  # observed 8.9e-11
 
 
 def test_newton_jacobian_is_kept_over_full_contact_and_renewed_when_it_must() -> None:
     """The chord cache of _env_kernels.seal_newton: a reset empties it; over full contact
     (k_s 1e7, small state) the Jacobian of the first substep serves the whole run (its bits
-    unchanged); over strongly nonlinear partial contact (the run of
-    test_partial_contact_equals_simulate, which checks the values) it is renewed."""
+    unchanged) and substeps stop after one iteration on its measured rate; over strongly
+    nonlinear partial contact (the run of test_partial_contact_equals_simulate, which
+    checks the values) it is renewed."""
     from dualrotor_gym.model import _env_kernels as ek
 
     e = DualRotorSealEnv(k_s=1e7, perturbation=1e-6)
@@ -100,10 +106,14 @@ def test_newton_jacobian_is_kept_over_full_contact_and_renewed_when_it_must() ->
     e.step(ZERO)
     kept = e.plant.jac.copy()
     assert e.plant.jpiv[8] == ek.JAC_KEPT and np.any(kept != 0.0)
+    accepted = 0
     for _ in range(200):
         _, _, _, _, info = e.step(ZERO)
         assert info["contact"] == "full"
+        accepted = max(accepted, int(e.plant.jpiv[10]))
     np.testing.assert_array_equal(e.plant.jac, kept)
+    # the second iteration's increment is round-off there: substeps stop after one
+    assert e.plant.jrate[0] < 1e-8 and accepted == ek.RATE_SUBSTEPS
     e = DualRotorSealEnv(k_s=5e7, mu=0.5, perturbation=2e-5, rub_clearance=1e-3)
     e.reset(seed=4)
     renewed = 0

@@ -105,7 +105,8 @@ class SealPlant:
         # state (allocated once; reset() fills it)
         self.q, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
         self.theta, self.g = np.zeros(2), np.zeros((2, 8))
-        self.jac, self.jpiv = _ek.jacobian_cache()  # Newton's Jacobian, kept between steps
+        # Newton's Jacobian cache, kept between steps (_env_kernels.seal_newton)
+        self.jac, self.jpiv, self.jrate = _ek.jacobian_cache()
         self.f_act = np.zeros(len(actuator_dofs))
         self.u_cmd = np.zeros(len(actuator_dofs))
         self.y, self.yd, self.ys = np.zeros(n_s), np.zeros(n_s), np.zeros(8)
@@ -244,7 +245,7 @@ class SealPlant:
         """One control step with the commanded forces ``self.u_cmd`` (N); a status code."""
         return int(_step_kernel(
             *self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v, self.a,
-            self.theta, self.g, self.jac, self.jpiv,
+            self.theta, self.g, self.jac, self.jpiv, self.jrate,
             self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act, self.u_cmd,
             self.lag, *self.seal_args, self.newton_tol, self.max_newton, self.sens_rows,
             self.divergence_limit, self.y, self.yd, self.ys, self.z, self.mu_track,

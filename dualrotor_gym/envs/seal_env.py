@@ -437,5 +437,5 @@ def _copied(value: Any) -> Any:
     return value
 
 
-_PLANT_STATE = ("q", "v", "a", "theta", "g", "jac", "jpiv", "f_act", "u_cmd", "y", "yd", "ys",
-                "z", "resid")
+_PLANT_STATE = ("q", "v", "a", "theta", "g", "jac", "jpiv", "jrate", "f_act", "u_cmd", "y", "yd",
+                "ys", "z", "resid")

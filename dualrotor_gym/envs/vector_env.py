@@ -246,6 +246,7 @@ class DualRotorSealVectorEnv(VectorEnv):
         kernel = _batch_parallel if self.parallel else _batch
         kernel(active, self._codes, self._linear_operator(), p.ZT, p.TsZ, p.dt, p.w[0], p.w[1],
                st["q"], st["v"], st["a"], st["theta"], st["g"], st["jac"], st["jpiv"],
+               st["jrate"],
                p.n_sub, self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"], st["u_cmd"],
                p.lag, *self._seal, p.newton_tol, p.max_newton, p.sens_rows,
                p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"], p.mu_track,

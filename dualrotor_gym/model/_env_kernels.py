@@ -21,25 +21,30 @@ from the two previous substeps, so the n-dimensional work is a few matrix-vector
 per substep (``J^-1 M``, ``J^-1 D`` and ``J^-1`` times the load rows are precomputed) and
 Newton's iterations cost one seal evaluation plus an 8x8 solve each. The seal's Jacobian
 and the LU factors of the 8x8 Newton matrix are kept from substep to substep and from
-step to step (a chord method, :func:`seal_newton`; the caller holds the cache): over full
-contact the load is nearly affine in the seal DOFs, one Jacobian serves a whole episode
-and a substep costs two load evaluations; when the kept Jacobian does not converge within
-a few iterations the substep restarts with a fresh one, the iteration of a fresh Jacobian
-every substep. The solution meets Newton's tolerance either way.
+step to step (a chord method, :func:`seal_newton`; the caller holds the cache), and the
+iteration stops when the increment, or the error it leaves by the contraction rate
+measured on the kept Jacobian, is within Newton's tolerance. Over full contact the load
+is nearly affine in the seal DOFs (rate ~1e-12): one Jacobian serves a whole episode and
+a substep costs one load evaluation. When the kept Jacobian does not converge within a
+few iterations the substep restarts with a fresh one, the iteration of a fresh Jacobian
+every substep.
 
-Cost (default 60-mode reduced model, n = 78, 5 substeps a step; measured on the 2-core
-development machine): per substep one seal Jacobian (~1.3 us) and one seal load (~0.8 us),
-two n x n BLAS products (~0.7 us each) and a few thin products; ~35 us per control step
-in all (the vector env's serial kernel; ~39 us before the seal kernels' one-face shortcut).
-The thin products run over transposed, contiguous layouts (``ZT``, ``TsT``, ...; column
-order, so every sum is formed in the order of the plain row loops ``_gemv``: the same
-result bit for bit) and the 8x8 factorisation is shared by both iterations
-(``_integrate_kernels.lu_small``, bit for bit the integrator's elimination).
+Cost (default 60-mode reduced model, n = 78, 5 substeps a step, full contact; measured on
+the 2-core development machine): per substep one seal load (~0.6 us), two n x n BLAS
+products (~1.7 us: memory-bound, each matrix read once per substep) and a few thin
+products and loops (~1.5 us); ~26 us per control step in all (~36 us with a fresh
+Jacobian and two loads per substep, before the chord). The vector env's kernel
+(``_env_vector_kernels``) forms the two products for 8 rotors at once (~0.5 us per rotor)
+and is otherwise this one. The thin products run over transposed, contiguous layouts
+(``ZT``, ``TsT``, ...; column order, so every sum is formed in the order of the plain row
+loops ``_gemv``: the same result bit for bit) and the 8x8 factorisation is
+``_integrate_kernels.lu_small`` (bit for bit the integrator's elimination).
 
 A substep is :func:`substep_forces`, :func:`newmark_predictor`, :func:`linear_part` (the
 seal-free solution ``q_lin``) and :func:`seal_substep` (Newton, state update, divergence
-check); :func:`step_outputs` and :func:`step_stats` close a control step. The varying-speed
-kernel (``_env_speed_kernels``) uses the same pieces with its own ``q_lin``.
+check; its Newton part is :func:`seal_newton`); :func:`step_outputs` and
+:func:`step_stats` close a control step. The varying-speed kernel (``_env_speed_kernels``)
+uses the same pieces with its own ``q_lin``.
 
 All arrays are float64 C-contiguous and writeable (``rows`` are dense basis rows, also for
 the full model, where they are rows of the identity); scalars are float64, int64 or bool.
@@ -145,7 +150,7 @@ def _seal_rows(TsT, x1, x2, out1, out2):
 @njit(cache=True)
 def env_substeps(
     JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
-    q, v, a, theta, g, jac, jpiv, n_sub,
+    q, v, a, theta, g, jac, jpiv, jrate, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
@@ -175,7 +180,7 @@ def env_substeps(
     g : (2, 8)
         Seal load at the current and the previous substep (N, N m), extrapolated for
         Newton's starting guess; updated in place.
-    jac, jpiv : (2, 8, 8), (9,) int64
+    jac, jpiv, jrate : (2, 8, 8), (11,) int64, (1,)
         Newton's Jacobian cache (:func:`seal_newton`), updated in place; from
         :func:`jacobian_cache` at an episode's start.
     n_sub : int
@@ -222,7 +227,8 @@ def env_substeps(
         code = seal_substep(
             q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
             k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv)
+            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv,
+            jrate)
         if code != OK:
             return code
     step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal)
@@ -237,10 +243,10 @@ def seal_workspace():
 
 @njit(cache=True)
 def jacobian_cache():
-    """An empty Jacobian cache ``(jac, jpiv)`` of :func:`seal_newton` (``JAC_NONE``)."""
-    jpiv = np.zeros(9, dtype=np.int64)
+    """An empty Jacobian cache ``(jac, jpiv, jrate)`` of :func:`seal_newton` (``JAC_NONE``)."""
+    jpiv = np.zeros(11, dtype=np.int64)
     jpiv[8] = JAC_NONE
-    return np.zeros((2, 8, 8)), jpiv
+    return np.zeros((2, 8, 8)), jpiv, np.ones(1)
 
 
 @njit(cache=True)
@@ -298,13 +304,14 @@ def newmark_predictor(h, q, v, a, alpha, beta):
 # earlier substep (see :func:`seal_newton`)
 JAC_NONE, JAC_FRESH, JAC_KEPT = 0, 1, 2
 KEPT_ITERATIONS = 3  # iterations allowed on a kept Jacobian before restarting with a fresh one
+RATE_SUBSTEPS = 8  # substeps accepted on one measured contraction rate before measuring again
 
 
 @njit(cache=True)
 def seal_substep(
     q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv,
+    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv, jrate,
 ):
     """The seal part of one substep, given its linear solution ``q_lin`` (without the seal
     load): the seal rows ``Ts q_lin`` and ``Ts beta``, then :func:`seal_newton`; a status
@@ -313,14 +320,14 @@ def seal_substep(
     return seal_newton(
         q_lin, alpha, beta, ZT, TsZ, c0, c1, w_lp, w_hp, q, v, a, g,
         k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-        newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv)
+        newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv, jrate)
 
 
 @njit(cache=True)
 def seal_newton(
     q_lin, alpha, beta, ZT, TsZ, c0, c1, w_lp, w_hp, q, v, a, g,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv,
+    newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv, jrate,
 ):
     """Newton on the seal DOFs given ``q_lin`` and the seal rows ``ys = Ts q_lin``,
     ``sb = Ts beta`` (in ``w8[1]``, ``w8[2]``), the new state ``q, v, a`` (in place), the
@@ -331,17 +338,31 @@ def seal_newton(
     (extrapolated for the starting guess, updated in place). ``w8`` (7, 8) and ``m8``
     (2, 8, 8): workspace (:func:`seal_workspace`); ``w8[0]`` holds the seal DOFs afterwards.
 
-    ``jac`` (2, 8, 8) and ``jpiv`` (9,) int64 are Newton's Jacobian cache, kept by the
-    caller between substeps and control steps: the seal's load Jacobian
-    ``J_nl = K_nl + c1 C_nl`` and the LU factors of ``I + TsZ J_nl`` with their pivots
-    (``jpiv[:8]``) and, in ``jpiv[8]``, ``JAC_NONE`` (nothing yet: set it so at an episode's
-    start), ``JAC_FRESH`` or ``JAC_KEPT``. The iteration is a chord method: it runs on the
-    kept Jacobian (one load evaluation per iteration) as long as that converges within
-    ``KEPT_ITERATIONS`` iterations, steadily and finitely; otherwise it restarts from the
-    starting guess with the Jacobian evaluated there, which is the same iteration as with a
-    fresh Jacobian every substep (kept for the substep's remaining iterations). Over full
-    contact the load is nearly affine in the seal DOFs and one Jacobian serves many
-    substeps; either way the solution meets the same tolerance.
+    ``jac`` (2, 8, 8), ``jpiv`` (11,) int64 and ``jrate`` (1,) are Newton's cache, kept by
+    the caller between substeps and control steps (:func:`jacobian_cache` at an episode's
+    start): the seal's load Jacobian ``J_nl = K_nl + c1 C_nl`` and the LU factors of
+    ``I + TsZ J_nl`` (``jac``) with their pivots (``jpiv[:8]``); in ``jpiv[8]``
+    ``JAC_NONE`` (nothing yet), ``JAC_FRESH`` or ``JAC_KEPT``; the contraction rate last
+    measured on the kept Jacobian (``jrate[0]``; 1 while unknown), the contact state
+    (:func:`contact_state`) where it was measured (``jpiv[9]``) and the substeps accepted
+    on it since (``jpiv[10]``).
+
+    The iteration is a chord method: it runs on the kept Jacobian (one load evaluation per
+    iteration) as long as that converges within ``KEPT_ITERATIONS`` iterations, steadily
+    and finitely; otherwise it restarts from the starting guess with the Jacobian evaluated
+    there, the iteration of a fresh Jacobian every substep (kept for the substep's remaining
+    iterations). Over full contact the load is nearly affine in the seal DOFs and one
+    Jacobian serves many substeps.
+
+    Convergence: the increment ``dy`` is at most ``newton_tol`` times the largest seal DOF,
+    or, after the first iteration on a kept Jacobian, the error that remains by the
+    measured rate ``rho``, ``rho / (1 - rho) |dy|`` (the standard estimate for a linearly
+    convergent iteration, as in SUNDIALS' Newton test) is. The rate is the ratio of the
+    second increment to the first in the last substep that ran two iterations on this
+    Jacobian; it is trusted for ``RATE_SUBSTEPS`` substeps and only in the contact state
+    it was measured in, then measured again; a new Jacobian forgets it. Over full contact
+    it is ~1e-12 (the second iteration's increment is round-off), so a substep costs one
+    load evaluation; over partial contact ~3e-3, too slow to stop after one iteration.
     """
     y, ys, sb, vs, fnl, res, y0 = w8[0], w8[1], w8[2], w8[3], w8[4], w8[5], w8[6]
     k_nl, c_nl = m8[0], m8[1]
@@ -361,6 +382,7 @@ def seal_newton(
         jpiv[8] = JAC_KEPT
     converged = False
     dy_prev = math.inf
+    dy_first = 0.0
     kept_its = 0  # iterations on a kept Jacobian (at most KEPT_ITERATIONS)
     fresh_its = 0  # iterations on a fresh one (at most max_newton)
     while True:
@@ -377,6 +399,8 @@ def seal_newton(
             _newton_matrix(TsZ, J_nl, S0)
             lu_small(S0, piv)
             jpiv[8] = JAC_FRESH
+            jrate[0] = 1.0  # the rate of the new Jacobian is not known yet
+            jpiv[10] = RATE_SUBSTEPS
         else:
             seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
                              face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
@@ -403,6 +427,19 @@ def seal_newton(
         done = finite and dy_max <= newton_tol * max(y_max, 1e-12)
         if jpiv[8] == JAC_KEPT:
             kept_its += 1
+            tol = newton_tol * max(y_max, 1e-12)
+            rho = jrate[0]
+            if (kept_its == 1 and not done and finite and jpiv[10] < RATE_SUBSTEPS
+                    and rho < 1.0 and rho * dy_max <= (1.0 - rho) * tol
+                    and contact_state(y, z0, r_s, face_sign, face_offset) == jpiv[9]):
+                done = True  # converged by the measured rate
+                jpiv[10] += 1
+            elif kept_its == 1:
+                dy_first = dy_max
+            elif kept_its == 2:  # measure the rate
+                jrate[0] = dy_max / dy_first if dy_first > 0.0 else 0.0
+                jpiv[9] = contact_state(y, z0, r_s, face_sign, face_offset)
+                jpiv[10] = 0
             if not done and (not finite or dy_max > 0.5 * dy_prev
                              or kept_its == KEPT_ITERATIONS):
                 # the kept Jacobian does not serve: restart at the guess with a fresh one
@@ -509,7 +546,7 @@ def contact_state(y, z0, r_s, face_sign, face_offset):
 @njit(cache=True)
 def env_step(
     JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
-    q, v, a, theta, g, jac, jpiv, n_sub,
+    q, v, a, theta, g, jac, jpiv, jrate, n_sub,
     unb_mag, unb_phase, unb_rotor,
     f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
@@ -524,7 +561,7 @@ def env_step(
     channel pairs (m), and the seal's :func:`contact_state`.
     """
     code = env_substeps(
-        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, jac, jpiv,
+        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, jac, jpiv, jrate,
         n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
         k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
         newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, info)

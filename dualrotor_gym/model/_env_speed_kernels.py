@@ -14,7 +14,9 @@ Each substep forms the effective matrix ``J = 4/h^2 M + 2/h D + K_eff`` at its o
 (end of the substep), solves ``J [q_lin, Z] = [M alpha - D beta + F_unb + F_act, Ts']`` by
 one LU factorisation (LAPACK ``gesv``; 9 right-hand sides) and hands the rest of the
 substep (Newton on the 8 seal DOFs, the state update, the divergence check) to the
-constant-speed kernel's :func:`~dualrotor_gym.model._env_kernels.seal_substep`; the order
+constant-speed kernel's :func:`~dualrotor_gym.model._env_kernels.seal_substep` (with a
+Jacobian cache of its own for the step: evaluated in the first substep, kept by the chord
+iteration over the others while it serves, as the speeds change little); the order
 tracker and the reward statistics follow the last substep
 (:func:`~dualrotor_gym.model._env_kernels.step_stats`), as in ``env_step``. It uses
 
@@ -108,7 +110,7 @@ def speed_env_step(
     ZT = np.empty((8, n))
     TsZ = np.empty((8, 8))
     w8, m8 = seal_workspace()
-    jac, jpiv = jacobian_cache()  # Newton's Jacobian kept over this step's substeps
+    jac, jpiv, jrate = jacobian_cache()  # Newton's Jacobian kept over this step's substeps
     for _ in range(n_sub):
         w_lp = w[0] + h * wd[0]
         w_hp = w[1] + h * wd[1]
@@ -146,7 +148,8 @@ def speed_env_step(
         code = seal_substep(
             q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
             k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv)
+            newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv,
+            jrate)
         w[0] = w_lp
         w[1] = w_hp
         if code != OK:

@@ -76,7 +76,7 @@ def linear_operator(JiM: np.ndarray, JiD: np.ndarray, ZuxT: np.ndarray, ZuyT: np
 @njit(cache=True)
 def _chunk(
     lo, hi, active, codes, CT, ZT, TsZ, h, w_lp, w_hp,
-    q, v, a, theta, g, jac, jpiv, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
+    q, v, a, theta, g, jac, jpiv, jrate, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
     z, mu_track, out_res, stats, info,
@@ -124,7 +124,7 @@ def _chunk(
                 y[:n], x[:n], x[n:2 * n], ZT, TsZ, c0, c1, w_lp, w_hp, q[i], v[i], a[i],
                 g[i], k_s[i], z0[i], mu[i], r_s[i], eps_v[i], face_sign[i], face_offset[i],
                 lateral[i], gl_x[i], gl_w[i], n_uniform[i], newton_tol, max_newton,
-                sens_rows, divergence_limit, out_y[i], info[i], w8, m8, jac[i], jpiv[i])
+                sens_rows, divergence_limit, out_y[i], info[i], w8, m8, jac[i], jpiv[i], jrate[i])
             if code != OK:
                 codes[i] = code
                 alive[r] = False
@@ -145,7 +145,7 @@ def _chunk(
 @njit(cache=True)
 def env_step_batch(
     active, codes, CT, ZT, TsZ, h, w_lp, w_hp,
-    q, v, a, theta, g, jac, jpiv, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
+    q, v, a, theta, g, jac, jpiv, jrate, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
     z, mu_track, out_res, stats, info,
@@ -164,7 +164,7 @@ def env_step_batch(
     ZT, TsZ, h, w_lp, w_hp, n_sub, unb_phase, unb_rotor, lag
         Shared by all rotors, as for :func:`_env_kernels.env_step` (matrices in state
         coordinates, ``h`` in s, speeds in rad/s).
-    q, v, a, theta, g, jac, jpiv, f_act, u_cmd, out_y, out_yd, out_seal, z, out_res, stats,
+    q, v, a, theta, g, jac, jpiv, jrate, f_act, u_cmd, out_y, out_yd, out_seal, z, out_res, stats,
     info
         Per-rotor state and outputs, shape ``(N, *single_shape)``, updated in place.
     unb_mag : (N, n_unb)
@@ -177,7 +177,7 @@ def env_step_batch(
     n_env = active.shape[0]
     for c in range((n_env + CHUNK - 1) // CHUNK):
         _chunk(c * CHUNK, min(n_env, (c + 1) * CHUNK), active, codes, CT, ZT, TsZ, h, w_lp,
-               w_hp, q, v, a, theta, g, jac, jpiv, n_sub, unb_mag, unb_phase, unb_rotor,
+               w_hp, q, v, a, theta, g, jac, jpiv, jrate, n_sub, unb_mag, unb_phase, unb_rotor,
                f_act, u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral,
                gl_x, gl_w, n_uniform, newton_tol, max_newton, sens_rows, divergence_limit,
                out_y, out_yd, out_seal, z, mu_track, out_res, stats, info)
@@ -186,7 +186,7 @@ def env_step_batch(
 @njit(cache=True, parallel=True)
 def env_step_batch_parallel(
     active, codes, CT, ZT, TsZ, h, w_lp, w_hp,
-    q, v, a, theta, g, jac, jpiv, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
+    q, v, a, theta, g, jac, jpiv, jrate, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
     z, mu_track, out_res, stats, info,
@@ -195,7 +195,7 @@ def env_step_batch_parallel(
     n_env = active.shape[0]
     for c in prange((n_env + CHUNK - 1) // CHUNK):
         _chunk(c * CHUNK, min(n_env, (c + 1) * CHUNK), active, codes, CT, ZT, TsZ, h, w_lp,
-               w_hp, q, v, a, theta, g, jac, jpiv, n_sub, unb_mag, unb_phase, unb_rotor,
+               w_hp, q, v, a, theta, g, jac, jpiv, jrate, n_sub, unb_mag, unb_phase, unb_rotor,
                f_act, u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral,
                gl_x, gl_w, n_uniform, newton_tol, max_newton, sens_rows, divergence_limit,
                out_y, out_yd, out_seal, z, mu_track, out_res, stats, info)
