@@ -117,3 +117,29 @@ def test_newton_matrix_is_plain_sums_bit_for_bit() -> None:
                 acc += TsZ[i, u] * J[u, j]
             ref[i, j] = acc
     np.testing.assert_array_equal(got, ref)
+
+
+def test_batched_linear_operator_matches_the_single_env_products() -> None:
+    """``_env_vector_kernels.linear_operator``'s one matrix product gives the single-env
+    kernel's ``q_lin`` (``linear_part``) and seal rows (``_seal_rows``) to round-off: the
+    same sums in another order, ~1e-15 of the largest term (1e-13 leaves room)."""
+    from dualrotor_gym.model._env_vector_kernels import linear_operator
+
+    rng = np.random.default_rng(11)
+    n, n_unb, n_act = 78, 2, 4
+    JiM, JiD = rng.normal(size=(n, n)), rng.normal(size=(n, n))
+    ZuxT, ZuyT, ZaT = (rng.normal(size=(k, n)) for k in (n_unb, n_unb, n_act))
+    Ts = rng.normal(size=(8, n))
+    CT = linear_operator(JiM, JiD, ZuxT, ZuyT, ZaT, Ts)
+    assert CT.shape == (2 * n + 2 * n_unb + n_act, n + 16) and CT.flags.c_contiguous
+    for _ in range(5):
+        alpha, beta = rng.normal(size=n), rng.normal(size=n)
+        fx, fy, fa = rng.normal(size=n_unb), rng.normal(size=n_unb), rng.normal(size=n_act)
+        q_lin, tmp, ys, sb = np.empty(n), np.empty(n), np.empty(8), np.empty(8)
+        ek.linear_part(JiM, JiD, ZuxT, ZuyT, ZaT, alpha, beta, fx, fy, fa, q_lin, tmp)
+        ek._seal_rows(np.ascontiguousarray(Ts.T), q_lin, beta, ys, sb)
+        out = np.concatenate([alpha, beta, fx, fy, fa]) @ CT
+        scale = np.abs(JiM).max() * np.abs(alpha).max() * n
+        np.testing.assert_allclose(out[:n], q_lin, rtol=0, atol=1e-13 * scale)
+        np.testing.assert_allclose(out[n:n + 8], ys, rtol=0, atol=1e-13 * scale * n)
+        np.testing.assert_allclose(out[n + 8:], sb, rtol=0, atol=1e-13 * scale)
