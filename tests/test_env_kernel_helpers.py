@@ -143,3 +143,20 @@ def test_batched_linear_operator_matches_the_single_env_products() -> None:
         np.testing.assert_allclose(out[:n], q_lin, rtol=0, atol=1e-13 * scale)
         np.testing.assert_allclose(out[n:n + 8], ys, rtol=0, atol=1e-13 * scale * n)
         np.testing.assert_allclose(out[n + 8:], sb, rtol=0, atol=1e-13 * scale)
+
+
+def test_batched_kernel_refuses_an_operator_of_other_sizes() -> None:
+    """The batched kernel writes its inputs into the operator's rows unchecked: an operator
+    built for other unbalance or actuator counts is refused before any write."""
+    from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
+
+    vec = DualRotorSealVectorEnv(2, k_s=1e7)
+    vec.reset(seed=0)
+    vec.step(np.zeros((2, 4)))
+    assert vec._CT is not None
+    good = vec._CT
+    vec._CT = (good[0], good[1][:-2])  # as if built with one unbalance fewer
+    with pytest.raises(ValueError, match="does not match"):
+        vec.step(np.zeros((2, 4)))
+    vec._CT = good
+    vec.step(np.zeros((2, 4)))

@@ -74,6 +74,16 @@ def linear_operator(JiM: np.ndarray, JiD: np.ndarray, ZuxT: np.ndarray, ZuyT: np
 
 
 @njit(cache=True)
+def _check_operator(CT, q, unb_mag, f_act):
+    """``CT`` must have a row per input and a column per output of the batch's sizes (the
+    kernel writes the inputs unchecked)."""
+    n = q.shape[1]
+    if CT.shape[0] != 2 * n + 2 * unb_mag.shape[1] + f_act.shape[1] or CT.shape[1] != n + 16:
+        raise ValueError("linear operator CT does not match the state, unbalance and "
+                         "actuator sizes (rebuild it with linear_operator)")
+
+
+@njit(cache=True)
 def _chunk(
     lo, hi, active, codes, CT, ZT, TsZ, h, w_lp, w_hp,
     q, v, a, theta, g, jac, jpiv, jrate, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
@@ -174,6 +184,7 @@ def env_step_batch(
     newton_tol, max_newton, sens_rows, divergence_limit, mu_track
         Shared, as for :func:`_env_kernels.env_step`.
     """
+    _check_operator(CT, q, unb_mag, f_act)
     n_env = active.shape[0]
     for c in range((n_env + CHUNK - 1) // CHUNK):
         _chunk(c * CHUNK, min(n_env, (c + 1) * CHUNK), active, codes, CT, ZT, TsZ, h, w_lp,
@@ -192,6 +203,7 @@ def env_step_batch_parallel(
     z, mu_track, out_res, stats, info,
 ):
     """:func:`env_step_batch` with the chunks spread over numba's threads (``prange``)."""
+    _check_operator(CT, q, unb_mag, f_act)
     n_env = active.shape[0]
     for c in prange((n_env + CHUNK - 1) // CHUNK):
         _chunk(c * CHUNK, min(n_env, (c + 1) * CHUNK), active, codes, CT, ZT, TsZ, h, w_lp,
