@@ -82,13 +82,14 @@ class DualRotorSealVectorEnv(VectorEnv):
         the default 2 kHz); ``gymnasium.make_vec`` passes the registered value.
     parallel : bool
         Spread the rotors over numba's threads (``numba.prange``; ``numba.set_num_threads``
-        or ``NUMBA_NUM_THREADS`` set how many). Same results either way. Off by default:
-        on the 2-core development machine it gave up to 2x the serial rate at 64-256 envs,
-        but erratically (with numba's OpenMP layer the same run has dropped to ~2,000
-        env-steps/s, 10x below serial, at 16 envs: each launch waited ~8 ms for its second
-        thread while both cores were busy with other processes;
-        ``NUMBA_THREADING_LAYER=workqueue`` did not, and gave about the serial rate there).
-        Time it on the target machine with ``experiments/bench_env.py``
+        or ``NUMBA_NUM_THREADS`` set how many), a chunk of 8 rotors per task. Same results
+        either way. On the 2-core development machine it is what reaches the speed target:
+        1.2-1.7x Pendulum-v1's single-env rate at 64-256 envs, ~2.2x the serial rate (which
+        is 0.5-0.8x). Off by default, as it can be erratic: with numba's OpenMP layer a run
+        before this kernel dropped to ~2,000 env-steps/s, 10x below serial, at 16 envs (each
+        launch waited ~8 ms for its second thread while both cores were busy with other
+        processes); ``NUMBA_THREADING_LAYER=workqueue`` did not (and costs ~20% in a quiet
+        run). Time it on the target machine with ``experiments/bench_env.py``
         (``--threading-layer``); ``threading_layer`` below picks the layer.
     threading_layer : {None, "workqueue", "omp", "tbb"}
         With ``parallel``: numba's threading layer to ask for (None: numba's own choice,
