@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from dualrotor_gym.model import _env_kernels as ek
+from dualrotor_gym.model import _env_newton_kernels as enk
 from dualrotor_gym.model._integrate_kernels import lu_small, lu_solve_small
 
 
@@ -69,16 +70,16 @@ def test_column_products_equal_gemv_bit_for_bit() -> None:
     Ts = rng.normal(size=(8, n))
     x1, x2 = rng.normal(size=n), rng.normal(size=n)
     ref1, ref2, got1, got2 = (np.empty(8) for _ in range(4))
-    ek._gemv(Ts, x1, ref1, False)
-    ek._gemv(Ts, x2, ref2, False)
+    enk._gemv(Ts, x1, ref1, False)
+    enk._gemv(Ts, x2, ref2, False)
     ek._seal_rows(np.ascontiguousarray(Ts.T), x1, x2, got1, got2)
     np.testing.assert_array_equal(got1, ref1)
     np.testing.assert_array_equal(got2, ref2)
     for k in (0, 2, 8):
         Z, g, base = rng.normal(size=(n, k)), rng.normal(size=k), rng.normal(size=n)
         ref, got = base.copy(), base.copy()
-        ek._gemv(Z, g, ref, True)
-        ek._add_cols(np.ascontiguousarray(Z.T), g, got)
+        enk._gemv(Z, g, ref, True)
+        enk._add_cols(np.ascontiguousarray(Z.T), g, got)
         np.testing.assert_array_equal(got, ref)
 
 
@@ -98,9 +99,9 @@ def test_gemv_row_blocks_are_plain_sums_bit_for_bit(m: int) -> None:
     rng = np.random.default_rng(m)
     A, x, base = rng.normal(size=(m, 78)), rng.normal(size=78), rng.normal(size=m)
     got = base.copy()
-    ek._gemv(A, x, got, True)
+    enk._gemv(A, x, got, True)
     np.testing.assert_array_equal(got, _plain_sums(A, x, base))
-    ek._gemv(A, x, got, False)
+    enk._gemv(A, x, got, False)
     np.testing.assert_array_equal(got, _plain_sums(A, x, np.zeros(m)))
 
 
@@ -108,7 +109,7 @@ def test_newton_matrix_is_plain_sums_bit_for_bit() -> None:
     rng = np.random.default_rng(7)
     TsZ, J = rng.normal(size=(8, 8)), rng.normal(size=(8, 8)) * 1e6
     got = np.empty((8, 8))
-    ek._newton_matrix(TsZ, J, got)
+    enk._newton_matrix(TsZ, J, got)
     ref = np.eye(8)
     for i in range(8):
         for j in range(8):

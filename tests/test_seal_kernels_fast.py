@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from dualrotor_gym.model import _seal_kernels as sk
-from dualrotor_gym.model._env_kernels import contact_state
+from dualrotor_gym.model._env_newton_kernels import contact_state
 from dualrotor_gym.model.seal import SealFace, SealParams, kernel_args
 
 

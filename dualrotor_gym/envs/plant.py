@@ -19,6 +19,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from dualrotor_gym.model import _env_kernels as _ek
+from dualrotor_gym.model import _env_newton_kernels as _enk
 from dualrotor_gym.model.assembly import RotorSystem
 from dualrotor_gym.model.excitation import Unbalance, unbalance_force
 from dualrotor_gym.model.harmonic import unbalance_steady_state
@@ -105,8 +106,8 @@ class SealPlant:
         # state (allocated once; reset() fills it)
         self.q, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
         self.theta, self.g = np.zeros(2), np.zeros((2, 8))
-        # Newton's Jacobian cache, kept between steps (_env_kernels.seal_newton)
-        self.jac, self.jpiv, self.jrate = _ek.jacobian_cache()
+        # Newton's Jacobian cache, kept between steps (_env_newton_kernels.seal_newton)
+        self.jac, self.jpiv, self.jrate = _enk.jacobian_cache()
         self.f_act = np.zeros(len(actuator_dofs))
         self.u_cmd = np.zeros(len(actuator_dofs))
         self.y, self.yd, self.ys = np.zeros(n_s), np.zeros(n_s), np.zeros(8)
@@ -224,7 +225,7 @@ class SealPlant:
         self.a[:] = sla.cho_solve(sla.cho_factor(M), f - self.D @ v - self.model.K @ q)
         self.q[:], self.v[:] = q, v
         self.g[:] = load  # both rows: no extrapolation on the first substep
-        self.jpiv[8] = _ek.JAC_NONE  # the first substep evaluates the seal's Jacobian
+        self.jpiv[8] = _enk.JAC_NONE  # the first substep evaluates the seal's Jacobian
         self.theta[:] = 0.0
         self.f_act[:] = 0.0
         self.u_cmd[:] = 0.0
@@ -260,5 +261,5 @@ class SealPlant:
     def contact(self) -> str:
         """Contact state of the seal faces now: "full", "partial" or "lost" (worst face)."""
         p = self.params
-        code = _ek.contact_state(self.ys, p.z0, p.r_s, p._face_sign, p._face_offset)
+        code = _enk.contact_state(self.ys, p.z0, p.r_s, p._face_sign, p._face_offset)
         return CONTACT[int(code)]

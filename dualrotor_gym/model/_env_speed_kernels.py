@@ -46,15 +46,14 @@ from dualrotor_gym.model._env_kernels import (
     BETA,
     GAMMA,
     OK,
-    jacobian_cache,
     linear_part,
     newmark_predictor,
     seal_substep,
-    seal_workspace,
     step_outputs,
     step_stats,
     substep_forces,
 )
+from dualrotor_gym.model._env_newton_kernels import jacobian_cache, seal_workspace
 
 __all__ = ["speed_env_step"]
 

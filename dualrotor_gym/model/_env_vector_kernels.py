@@ -4,8 +4,8 @@ Private; :class:`dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv` keeps the
 ``N`` rotors in ``(N, ...)`` arrays and calls :func:`env_step_batch` (serial loop) or
 :func:`env_step_batch_parallel` (``numba.prange``) once per control step. The scheme is the
 single-env kernel's (:func:`_env_kernels.env_step`: the same Newmark substeps, the same
-Newton on the seal DOFs, :func:`_env_kernels.seal_newton` itself, the same order tracker),
-but the rotors go through the substeps in lockstep, in chunks of :data:`CHUNK`, and the
+Newton on the seal DOFs, :func:`_env_newton_kernels.seal_newton` itself, the same order
+tracker), but the rotors go through the substeps in lockstep, in chunks of :data:`CHUNK`, and the
 linear part of a substep is one matrix-matrix product for the whole chunk::
 
     [q_lin, Ts q_lin, Ts beta] = [alpha, beta, fx, fy, f_act] @ CT
@@ -44,13 +44,11 @@ from dualrotor_gym.model._env_kernels import (
     BETA,
     GAMMA,
     OK,
-    _gemv,
     newmark_predictor,
-    seal_newton,
-    seal_workspace,
     step_stats,
     substep_forces,
 )
+from dualrotor_gym.model._env_newton_kernels import _gemv, seal_newton, seal_workspace
 
 __all__ = ["CHUNK", "env_step_batch", "env_step_batch_parallel", "linear_operator"]
 
