@@ -187,15 +187,15 @@ def env_substeps(
             jrate)
         if code != OK:
             return code
-    step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal)
+    step_outputs(sens_rows, v, w8, out_yd, out_seal)
     return OK
 
 
 @njit(cache=True)
-def step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal):
-    """After the last substep: monitored DOFs and rates into ``out_y, out_yd``, the seal
-    DOFs (``w8[0]`` of :func:`seal_substep`) into ``out_seal``."""
-    _gemv(sens_rows, q, out_y, False)
+def step_outputs(sens_rows, v, w8, out_yd, out_seal):
+    """After the last substep: the monitored DOFs' rates into ``out_yd``, the seal DOFs
+    (``w8[0]`` of :func:`seal_substep`) into ``out_seal``. The monitored DOFs themselves
+    are in ``out_y`` already (every successful substep's divergence check writes them)."""
     _gemv(sens_rows, v, out_yd, False)
     for i in range(8):
         out_seal[i] = w8[0, i]

@@ -52,7 +52,6 @@ KEPT_ITERATIONS = 3  # iterations allowed on a kept Jacobian before restarting w
 RATE_SUBSTEPS = 8  # substeps accepted on one measured contraction rate before measuring again
 
 
-
 @njit(cache=True)
 def _gemv(A, x, out, add):
     """``out = A @ x`` (or ``out += A @ x`` with ``add``) as plain loops: for the thin
@@ -207,10 +206,10 @@ def seal_newton(
                 acc -= J_nl[i, j] * res[j]
             g[0, i] = acc
         finite = _all_finite(y)
-        done = finite and dy_max <= newton_tol * max(y_max, 1e-12)
+        tol = newton_tol * max(y_max, 1e-12)
+        done = finite and dy_max <= tol
         if jpiv[8] == JAC_KEPT:
             kept_its += 1
-            tol = newton_tol * max(y_max, 1e-12)
             rho = jrate[0]
             if (kept_its == 1 and not done and finite and jpiv[10] < RATE_SUBSTEPS
                     and rho < 1.0 and rho * dy_max <= (1.0 - rho) * tol

@@ -153,7 +153,7 @@ def speed_env_step(
         w[1] = w_hp
         if code != OK:
             return code
-    step_outputs(sens_rows, q, v, w8, out_y, out_yd, out_seal)
+    step_outputs(sens_rows, v, w8, out_yd, out_seal)
     step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign, face_offset,
                stats)
     return OK

@@ -143,8 +143,7 @@ def _chunk(
         if not alive[r]:
             continue
         i = lo + r
-        _gemv(sens_rows, q[i], out_y[i], False)
-        _gemv(sens_rows, v[i], out_yd[i], False)
+        _gemv(sens_rows, v[i], out_yd[i], False)  # out_y: from seal_newton's last substep
         step_stats(out_y[i], theta[i], z[i], mu_track, out_res[i], out_seal[i], z0[i],
                    r_s[i], face_sign[i], face_offset[i], stats[i])
         codes[i] = OK
