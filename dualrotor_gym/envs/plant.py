@@ -117,6 +117,7 @@ class SealPlant:
         self.stats = np.zeros(4)  # see _env_kernels.env_step
         self.lag = 1.0
         self._cache: dict[tuple[Any, ...], Any] = {}
+        self._unb_dofs: NDArray[np.intp] | None = None  # of the matrices set_unbalance made
         self.set_unbalance(())
 
     # ------------------------------------------------------------------ episode set-up
@@ -130,6 +131,9 @@ class SealPlant:
         self.unb_phase = _f64([u.phase for u in self.unbalance])
         self.unb_rotor = np.array([0 if u.rotor == "LP" else 1 for u in self.unbalance],
                                   dtype=np.int64)
+        if self._unb_dofs is not None and np.array_equal(ix, self._unb_dofs):
+            return  # same DOFs as before (every episode of an env): the same matrices
+        self._unb_dofs = ix
         self.unb_rows_x = self.rows(ix) if ix.size else np.zeros((0, n))
         self.unb_rows_y = self.rows(ix + 1) if ix.size else np.zeros((0, n))
         # the kernel's (J^-1 Ux')' and (J^-1 Uy')'

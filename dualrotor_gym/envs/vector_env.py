@@ -282,8 +282,10 @@ class DualRotorSealVectorEnv(VectorEnv):
 
     def _linear_operator(self) -> NDArray[np.float64]:
         """The batched kernel's ``CT`` (:func:`~dualrotor_gym.model._env_vector_kernels.
-        linear_operator`) for the template plant's matrices now; rebuilt when the plant's
-        unbalance rows have been recomputed (every reset sets the episode's unbalance)."""
+        linear_operator`) for the template plant's matrices now: built on the first step
+        after the first reset (which sets the unbalance rows) and again only if the plant's
+        unbalance matrices are new ones (``SealPlant.set_unbalance`` keeps them while the
+        unbalance DOFs stay the same)."""
         p = self.template.plant
         if self._CT is None or self._CT[0] is not p.ZuxT:
             JiM, JiD, ZuxT, ZuyT, ZaT, _, _, _ = p.kernel_matrices()
