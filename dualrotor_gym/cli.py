@@ -30,7 +30,7 @@ from dualrotor_gym.errors import ParameterError, SpecError
 from dualrotor_gym.model.assembly import RotorSystem, assemble
 from dualrotor_gym.model.campbell import CampbellResult, campbell, mode_labels
 from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.spec import RotorSystemSpec
+from dualrotor_gym.model.spec import DEFAULT_SEAL_RADIUS, RotorSystemSpec
 
 if TYPE_CHECKING:
     from dualrotor_gym.model.excitation import Unbalance
@@ -146,9 +146,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 # Seal parameters when neither an option nor the rotor file's [seal] table gives one
-# (r_s: the LP shaft's outer radius at the default model's seal). Keys are SealParams
+# (r_s: the environments' fallback too, model.spec.DEFAULT_SEAL_RADIUS). Keys are SealParams
 # fields; values N/m, N, -, m.
-SEAL_DEFAULTS = {"k_s": 1e7, "N0": 50.0, "mu": 0.3, "r_s": 0.04}
+SEAL_DEFAULTS = {"k_s": 1e7, "N0": 50.0, "mu": 0.3, "r_s": DEFAULT_SEAL_RADIUS}
 _SEAL_OPTION = {"k_s": "k_s", "N0": "n0", "mu": "mu", "r_s": "r_s"}  # field -> args name
 
 

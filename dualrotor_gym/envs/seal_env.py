@@ -21,6 +21,7 @@ from dualrotor_gym.model.excitation import DEFAULT_MODEL_UNBALANCE, Unbalance
 from dualrotor_gym.model.modal import rpm_to_rad_s
 from dualrotor_gym.model.reduction import ReducedModel, canonical_modes, reduce_model
 from dualrotor_gym.model.seal import SealParams
+from dualrotor_gym.model.spec import DEFAULT_SEAL_RADIUS
 
 OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
 REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2
@@ -195,8 +196,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         sens = [d for b in self.sensors for d in sysm.bearing_dofs(b)]
         #: physical DOFs of the actuator forces and of the sensed displacements
         self.actuator_dofs, self.sensor_dofs = tuple(act), tuple(sens)
-        #: seal contact radius, m: the rotor file's [seal] r_s, else 0.04
-        self.seal_radius = float(sysm.spec.seal.r_s or 0.04)
+        #: seal contact radius, m: the rotor file's [seal] r_s, else DEFAULT_SEAL_RADIUS
+        self.seal_radius = float(sysm.spec.seal.r_s or DEFAULT_SEAL_RADIUS)
         self.model: RotorSystem | ReducedModel = (reduce_model(sysm, n_modes)
                                                   if model == "reduced" else sysm)
         self.w_op = (rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm))

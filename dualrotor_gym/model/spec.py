@@ -33,6 +33,9 @@ else:  # pragma: no cover - exercised only on Python 3.10
 ROTOR_NAMES = ("LP", "HP")
 DAMPING_SCOPES = ("global", "shaft")
 DEFAULT_MODEL = "default_engine.toml"
+# seal contact radius (m) where the [seal] table gives none: the LP shaft's outer radius at
+# the default model's seal
+DEFAULT_SEAL_RADIUS = 0.04
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -246,7 +249,7 @@ class SealLocation:
     lp_node, hp_node : int
         Seal nodes on the LP and HP rotors.
     r_s : float or None
-        Contact radius, m.
+        Contact radius, m (None: users fall back to :data:`DEFAULT_SEAL_RADIUS`).
     k_s : float or None
         Total axial stiffness of the spring element, N/m (the paper's k_s).
     N0 : float or None
