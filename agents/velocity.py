@@ -2,10 +2,10 @@
 
 ``F = -c v`` at each actuated support that is also sensed, per direction (x, y), with
 ``c`` the damping coefficient (N s/m) and ``v`` the support velocity (m/s) from the
-observation: its velocity entries when the env has ``observe_velocity`` (unscaled by
-``OBS_SCALE * wL``), else the backward difference of the displacement observations,
-``(y_k - y_k-1) / control_dt`` (the state is the previous displacement observation; the
-first step of an episode has zero velocity). The action is ``F / force_limit``, clipped to
+observation: its velocity entries when the env has ``observe_velocity`` (unscaled by the
+env's ``velocity_scale``, ``OBS_SCALE * wL``), else the backward difference of the
+displacement observations, ``(y_k - y_k-1) / control_dt`` (the state is the previous
+displacement observation; the first step of an episode has zero velocity). The action is ``F / force_limit``, clipped to
 [-1, 1] (saturation at ``force_limit`` N).
 
 The default gain :data:`DEFAULT_GAIN` comes from :func:`tune_gain` (run
@@ -95,7 +95,7 @@ class VelocityFeedbackAgent(Agent):
         :data:`DEFAULT_GAIN`) at ``env``'s collocated supports."""
         u = seal_env(env)
         ch = collocation(u)
-        scale = OBS_SCALE * u.w_op[0] if u.observe_velocity else None
+        scale = u.velocity_scale if u.observe_velocity else None
         return cls(u.observation_space, u.action_space, gain, u.force_limit, u.control_dt,
                    ch, 2 * len(u.sensors), scale)
 

@@ -201,6 +201,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.model: RotorSystem | ReducedModel = (reduce_model(sysm, n_modes)
                                                   if model == "reduced" else sysm)
         self.w_op = (rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm))
+        #: m/s per unit of an observed velocity (observe_velocity): OBS_SCALE * wL
+        self.velocity_scale = OBS_SCALE * self.w_op[0]
         self.control_dt, self.dt = float(control_dt), float(dt)
         self.force_limit, self.actuator_tau = float(force_limit), float(actuator_tau)
         self.sensor_noise = float(sensor_noise)
@@ -383,7 +385,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         np.maximum(np.minimum(y, b, out=y), -b, out=self._o_y)
         i = n_s
         if self.observe_velocity:
-            yd = p.yd * (1.0 / (OBS_SCALE * self.w_op[0]))
+            yd = p.yd * (1.0 / self.velocity_scale)
             if noise:
                 yd += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
             np.maximum(np.minimum(yd, b, out=yd), -b, out=o[i:i + n_s])

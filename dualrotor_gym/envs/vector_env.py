@@ -300,7 +300,7 @@ class DualRotorSealVectorEnv(VectorEnv):
         b = t.obs_bound
         noise = t.sensor_noise
         y = st["y"][ok] * (1.0 / OBS_SCALE)
-        yd = st["yd"][ok] * (1.0 / (OBS_SCALE * t.w_op[0])) if t.observe_velocity else None
+        yd = st["yd"][ok] * (1.0 / t.velocity_scale) if t.observe_velocity else None
         if noise:  # per env, in the single env's order: displacements, then velocities
             for j, i in enumerate(np.flatnonzero(ok)):
                 rng = cast(np.random.Generator, self._rngs[i])
