@@ -45,8 +45,6 @@ from threadpoolctl import threadpool_limits
 
 import dualrotor_gym  # noqa: F401  (registers DualRotorSeal-v0)
 
-VEP = "dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv"
-
 
 def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0) -> float:
     """Steps per wall second over ``n_steps`` random steps (after 200 warm-up steps)."""
@@ -69,11 +67,6 @@ def vector_steps_per_second(n_envs: int, n_steps: int, parallel: bool, model: st
                             seed: int = 0, threading_layer: str | None = None
                             ) -> dict[str, float]:
     """Env-steps per wall second of the native vector env (see the module notes)."""
-    spec = gym.registry["DualRotorSeal-v0"]
-    if spec.vector_entry_point is None:  # until dualrotor_gym registers it itself
-        gym.registry["DualRotorSeal-v0"] = gym.envs.registration.EnvSpec(
-            id=spec.id, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
-            vector_entry_point=VEP)
     layer: dict[str, Any] = ({"threading_layer": threading_layer}
                              if parallel and threading_layer else {})
     env = gym.make_vec("DualRotorSeal-v0", num_envs=n_envs,

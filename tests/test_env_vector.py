@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -16,7 +15,6 @@ from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
 from dualrotor_gym.model._env_vector_kernels import CHUNK
 
 ID = "DualRotorSeal-v0"
-VEP = "dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv"
 # ranges, noise, velocities and the previous action: every per-env random stream is used
 KW: dict[str, Any] = {"k_s": (1e7, 5e7), "mu": (0.2, 0.35), "sensor_noise": 1e-7,
                       "observe_velocity": True, "observe_action": True}
@@ -33,19 +31,6 @@ N = 3
 # observations, 1e-10 on rewards and infos leave that room and still fail on any real
 # difference (a wrong stream, a missed step, a wrong parameter: those differ at 1e-3 or more).
 OBS_RTOL, OBS_ATOL, REW_RTOL = 1e-6, 1e-6, 1e-10
-
-
-@pytest.fixture(scope="module", autouse=True)
-def vector_registration() -> Iterator[None]:
-    """Give DualRotorSeal-v0 its vector entry point if ``dualrotor_gym`` does not yet (and
-    put the original registration back afterwards)."""
-    spec = gym.registry[ID]
-    if spec.vector_entry_point is None:
-        gym.registry[ID] = gym.envs.registration.EnvSpec(
-            id=ID, entry_point=spec.entry_point, max_episode_steps=spec.max_episode_steps,
-            kwargs=dict(spec.kwargs), vector_entry_point=VEP)
-    yield
-    gym.registry[ID] = spec
 
 
 def make_pair(n: int = N, **kw: Any) -> tuple[gym.vector.VectorEnv, gym.vector.VectorEnv]:
