@@ -9,6 +9,8 @@ name       controller
 ========== ============================================================================
 zero       no control (:class:`agents.base.ZeroAgent`)
 velocity   collocated velocity feedback, a tuned passive damper (:mod:`agents.velocity`)
+static     static output feedback from the observed displacements and velocities, the
+           memoryless linear reference (:mod:`agents.static`)
 lqr        full-state LQR, privileged: reads the plant's true state (:mod:`agents.lqr`)
 lqg        Kalman filter on the observations + LQR gain (:mod:`agents.lqg`)
 ppo[:PATH] stable-baselines3 PPO; no path: the shipped policy (:mod:`agents.ppo`)
@@ -24,11 +26,11 @@ from typing import Any
 
 from agents.base import Agent, ZeroAgent
 
-AGENTS = ("zero", "velocity", "lqr", "lqg", "ppo")
+AGENTS = ("zero", "velocity", "static", "lqr", "lqg", "ppo")
 
 
 def make_agent(spec: str, env: Any, **kwargs: Any) -> Agent:
-    """The agent named ``spec`` (``"zero"``, ``"velocity"``, ``"lqr"``, ``"lqg"``,
+    """The agent named ``spec`` (``"zero"``, ``"velocity"``, ``"static"``, ``"lqr"``, ``"lqg"``,
     ``"ppo"`` or ``"ppo:PATH"``) designed for ``env`` (a ``DualRotorSeal-v0`` env, wrapped or
     not; the design uses its configuration and nominal parameters, never an episode's true
     seal parameters except for the privileged full-state ``lqr``'s state access).
@@ -50,6 +52,9 @@ def make_agent(spec: str, env: Any, **kwargs: Any) -> Agent:
     if name == "velocity":
         from agents.velocity import VelocityFeedbackAgent
         return VelocityFeedbackAgent.for_env(env, **kwargs)
+    if name == "static":
+        from agents.static import StaticGainAgent
+        return StaticGainAgent.for_env(env, **kwargs)
     if name == "lqr":
         from agents.lqr import FullStateLQRAgent
         return FullStateLQRAgent.for_env(env, **kwargs)

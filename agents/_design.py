@@ -280,3 +280,67 @@ def spectral_radius(A: Array) -> float:
 def growth_rate(A: Array, dt: float) -> float:
     """Continuous-equivalent growth rate ``ln(rho) / dt`` (1/s) of a discrete map."""
     return math.log(spectral_radius(A)) / dt
+
+
+def newmark_model(env: Any) -> tuple[Array, Array, Array, Array]:
+    """The env's own discrete linear model: its substeps composed exactly.
+
+    The seal-linearised structure (the env's model at the nominal seal) stepped as the env
+    steps it: ``n_sub`` average-acceleration Newmark substeps of ``dt`` per control step,
+    the actuator force (zero-order hold, no lag) applied from the first substep, the
+    acceleration at a step's start the one consistent with the previous step's force. State
+    ``x = [q, v, a_prev]`` (the model's coordinates and rates, and the previous action);
+    unlike :func:`design_model`'s exact zero-order hold of the continuous model, it has the
+    integrator's frequency error (period elongation ~(w dt)^2 / 12: 2 % at 800 Hz), which
+    decides the stability of high-gain loops on the fast modes.
+
+    Returns
+    -------
+    A, B : ndarray
+        ``x+ = A x + B a`` (``a`` in action units: force / ``force_limit``).
+    C_d, C_v : ndarray
+        Sensed displacements (m) and velocities (m/s) of ``x``.
+    """
+    from dualrotor_gym.model import _env_kernels as _ek
+    from dualrotor_gym.model.seal import seal_linearisation
+
+    u = seal_env(env)
+    if u.actuator_tau != 0:
+        raise ValueError("newmark_model models the zero-order hold only (actuator_tau = 0)")
+    model = u.model
+    T = model.T if isinstance(model, ReducedModel) else np.eye(u.system.n_dof)
+    seal = nominal_seal(u)
+    k_s, c_s = seal_linearisation(u.w_op[0], u.w_op[1], seal)
+    Ts = T[u.system.seal_dofs()]
+    M = np.asarray(model.M)
+    K = np.asarray(model.K) + Ts.T @ k_s @ Ts
+    D = np.asarray(model.damping(*u.w_op)) + Ts.T @ c_s @ Ts
+    Bf = T[np.asarray(u.actuator_dofs)].T * u.force_limit
+    n, m = M.shape[0], Bf.shape[1]
+    h, beta, gamma = u.dt, _ek.BETA, _ek.GAMMA
+    c0, c1, c2 = 1 / (beta * h * h), gamma / (beta * h), 1 / (beta * h)
+    c3, c4, c5 = 1 / (2 * beta) - 1, gamma / beta - 1, h * (gamma / (2 * beta) - 1)
+    Ji = np.linalg.inv(c0 * M + c1 * D + K)
+    eye, zero = np.eye(n), np.zeros((n, n))
+    # one substep on z = [q, v, a, f]
+    Q = np.hstack([Ji @ (c0 * M + c1 * D), Ji @ (c2 * M + c4 * D), Ji @ (c3 * M + c5 * D),
+                   Ji @ Bf])
+    Acc = c0 * (Q - np.hstack([eye, zero, zero, np.zeros((n, m))]))
+    Acc[:, n:2 * n] -= c2 * eye
+    Acc[:, 2 * n:3 * n] -= c3 * eye
+    V = np.hstack([zero, eye, h * (1 - gamma) * eye, np.zeros((n, m))]) + h * gamma * Acc
+    S = np.vstack([Q, V, Acc, np.hstack([np.zeros((m, 3 * n)), np.eye(m)])])
+    Minv = np.linalg.inv(M)
+    # [q, v, a_prev, a_new] -> z at the step's start
+    P = np.zeros((3 * n + m, 2 * n + 2 * m))
+    P[:n, :n], P[n:2 * n, n:2 * n] = eye, eye
+    P[2 * n:3 * n, :n], P[2 * n:3 * n, n:2 * n] = -Minv @ K, -Minv @ D
+    P[2 * n:3 * n, 2 * n:2 * n + m] = Minv @ Bf
+    P[3 * n:, 2 * n + m:] = np.eye(m)
+    Z = np.linalg.matrix_power(S, round(u.control_dt / u.dt)) @ P
+    E = np.vstack([Z[:2 * n], Z[3 * n:]])  # keep q, v and the (new) force
+    A, B = E[:, :2 * n + m], E[:, 2 * n + m:]
+    sens = T[np.asarray(u.sensor_dofs)]
+    C_d = np.hstack([sens, np.zeros((sens.shape[0], n + m))])
+    C_v = np.hstack([np.zeros((sens.shape[0], n)), sens, np.zeros((sens.shape[0], m))])
+    return A, B, C_d, C_v

@@ -1,7 +1,7 @@
 """LQG: a steady-state Kalman filter on the agent's observations plus the LQR gain.
 
 The estimator sees exactly what an RL agent sees: the sensed support displacements in the
-observation (``obs[:n_s] * OBS_SCALE`` m, with the env's sensor noise). Its model is the
+observation (``obs[:n_s] * env.displacement_scale`` m, with the env's sensor noise). Its model is the
 nominal design model (:func:`agents._design.design_model`, seal linearised at the prior
 parameters) augmented with an **internal model of the unbalance**: per sensor channel, a
 harmonic oscillator at each known spin frequency (``w_op`` LP and HP, rad/s) added to the
@@ -67,7 +67,6 @@ from agents._design import (
 )
 from agents.base import Agent, Array
 from agents.lqr import E_REF, Y_REF, lqr_weights
-from dualrotor_gym.envs.seal_env import OBS_SCALE
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.model.linear import discretize, state_space
 
@@ -119,8 +118,10 @@ class LQGAgent(Agent):
 
     def __init__(self, observation_space: Any, action_space: Any, A: Array, B: Array,
                  C: Array, K: Array, L: Array, n_x: int, L_start: Array | None = None,
-                 W: Array | None = None, V: Array | None = None) -> None:
+                 W: Array | None = None, V: Array | None = None, y_scale: float = 1e-5
+                 ) -> None:
         super().__init__(observation_space, action_space)
+        self.y_scale = float(y_scale)  # m per displacement observation unit
         self.W, self.V = W, V
         self.A, self.B, self.C, self.L = A, B, C, L
         self.n_x, self.n_s = int(n_x), C.shape[0]
@@ -178,7 +179,8 @@ class LQGAgent(Agent):
         if unbalance_states:
             P0[n_x:, n_x:] += unbalance_prior ** 2 * np.eye(A.shape[0] - n_x)
         L_start = kalman_transient(A, C, W, V, P0, L) if np.any(P0 != P) else None
-        return cls(u.observation_space, u.action_space, A, B, C, K, L, n_x, L_start, W, V)
+        return cls(u.observation_space, u.action_space, A, B, C, K, L, n_x, L_start, W, V,
+                   u.displacement_scale)
 
     # ------------------------------------------------------------------ state
     def initial_state(self, n_envs: int) -> tuple[Array, Array, NDArray[np.intp]]:
@@ -195,7 +197,7 @@ class LQGAgent(Agent):
     def _act(self, obs: NDArray[np.float64], state: Any, deterministic: bool
              ) -> tuple[Array, Any]:
         z, a_prev, k = state
-        y = obs[:, :self.n_s] * OBS_SCALE
+        y = obs[:, :self.n_s] * self.y_scale
         prior = z @ self._At + a_prev @ self._Bt
         innov = y - prior @ self._Ct
         i = np.minimum(k, self._Lk.shape[0] - 1)

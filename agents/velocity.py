@@ -3,7 +3,7 @@
 ``F = -c v`` at each actuated support that is also sensed, per direction (x, y), with
 ``c`` the damping coefficient (N s/m) and ``v`` the support velocity (m/s) from the
 observation: its velocity entries when the env has ``observe_velocity`` (unscaled by the
-env's ``velocity_scale``, ``OBS_SCALE * wL``), else the backward difference of the
+env's ``velocity_scale``; displacements by its ``displacement_scale``), else the backward difference of the
 displacement observations, ``(y_k - y_k-1) / control_dt`` (the state is the previous
 displacement observation; the first step of an episode has zero velocity). The action is
 ``F / force_limit``, clipped to [-1, 1] (saturation at ``force_limit`` N).
@@ -27,7 +27,6 @@ from numpy.typing import NDArray
 
 from agents._design import DesignModel, design_model, growth_rate, seal_env
 from agents.base import Agent, Array
-from dualrotor_gym.envs.seal_env import OBS_SCALE
 from dualrotor_gym.errors import ParameterError
 
 #: tuned damping coefficient, N s/m: the output of ``python -m agents.velocity``
@@ -81,8 +80,10 @@ class VelocityFeedbackAgent(Agent):
 
     def __init__(self, observation_space: Any, action_space: Any, gain: float,
                  force_limit: float, control_dt: float, channels: NDArray[np.intp], n_s: int,
-                 velocity_scale: float | None = None) -> None:
+                 velocity_scale: float | None = None, displacement_scale: float = 1e-5
+                 ) -> None:
         super().__init__(observation_space, action_space)
+        self.displacement_scale = float(displacement_scale)  # m per observation unit
         if not (np.isfinite(gain) and gain >= 0):
             raise ParameterError(f"gain (N s/m) must be finite and >= 0, got {gain!r}")
         self.gain, self.force_limit = float(gain), float(force_limit)
@@ -97,7 +98,7 @@ class VelocityFeedbackAgent(Agent):
         ch = collocation(u)
         scale = u.velocity_scale if u.observe_velocity else None
         return cls(u.observation_space, u.action_space, gain, u.force_limit, u.control_dt,
-                   ch, 2 * len(u.sensors), scale)
+                   ch, 2 * len(u.sensors), scale, u.displacement_scale)
 
     def initial_state(self, n_envs: int) -> tuple[Array, NDArray[np.bool_]]:
         """Previous displacement observations (m) and whether they exist, per row."""
@@ -110,7 +111,7 @@ class VelocityFeedbackAgent(Agent):
 
     def _act(self, obs: NDArray[np.float64], state: Any, deterministic: bool
              ) -> tuple[Array, Any]:
-        y = obs[:, :self.n_s] * OBS_SCALE
+        y = obs[:, :self.n_s] * self.displacement_scale
         if self.velocity_scale is not None:
             v = obs[:, self.n_s:2 * self.n_s] * self.velocity_scale
             new_state = state
@@ -182,10 +183,10 @@ def tune_gain(env: Any | None = None, gains: Array | None = None, gain_margin: f
     margin_ok = np.array([growth_rate(closed_loop(dm, gain_margin * c, ch), dt)
                           <= open_loop + 1e-9 for c in gains])
     obs, _ = u.reset(seed=0)
-    ys = [obs[:2 * len(u.sensors)] * OBS_SCALE]
+    ys = [obs[:2 * len(u.sensors)] * u.displacement_scale]
     for _ in range(round(0.1 / dt)):
         obs = u.step(np.zeros(u.action_space.shape, dtype=np.float32))[0]
-        ys.append(obs[:2 * len(u.sensors)] * OBS_SCALE)
+        ys.append(obs[:2 * len(u.sensors)] * u.displacement_scale)
     v_max = float(np.max(np.abs(np.diff(np.array(ys)[:, ch], axis=0)))) / dt
     c_max = u.force_limit / v_max
     ok = (gains <= c_max) & margin_ok

@@ -23,6 +23,12 @@ def _register() -> None:
                      entry_point="dualrotor_gym.envs.seal_env:DualRotorSealEnv",
                      vector_entry_point="dualrotor_gym.envs.vector_env:DualRotorSealVectorEnv",
                      max_episode_steps=2000)
+    if "DualRotorSeal-v1" not in gym.registry:
+        gym.register(id="DualRotorSeal-v1",
+                     entry_point="dualrotor_gym.envs.seal_env_v1:DualRotorSealV1Env",
+                     vector_entry_point="dualrotor_gym.envs.vector_env_v1:"
+                                        "DualRotorSealV1VectorEnv",
+                     max_episode_steps=2000)
     if "DualRotorSealSpeed-v0" not in gym.registry:
         gym.register(id="DualRotorSealSpeed-v0",
                      entry_point="dualrotor_gym.envs.speed_env:DualRotorSealSpeedEnv",

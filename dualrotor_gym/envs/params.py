@@ -41,6 +41,15 @@ SPLITS = {
     "test": SplitRanges(k_s=(4.5e7, 7e7), mu=(0.38, 0.5)),
 }
 
+#: ``DualRotorSeal-v1``'s splits: each holds stable and unstable seals (growth rates at
+#: the corners, 60-mode model, N0 = 50 N: train -2.9 .. +8.2 1/s, about 45% of its
+#: log-uniform k_s x uniform mu area stable; test -2.6 .. +16 1/s, about 30% stable);
+#: disjoint in mu; the default case (k_s 5e7, mu 0.3, +4.0 1/s) lies in the train split.
+SPLITS_V1 = {
+    "train": SplitRanges(k_s=(1e7, 6e7), mu=(0.15, 0.36)),
+    "test": SplitRanges(k_s=(1e7, 7e7), mu=(0.38, 0.5)),
+}
+
 
 def check_value(name: str, value: object, *, positive: bool = True) -> Value:
     """A finite float (> 0, or >= 0 with ``positive=False``) or an ordered pair of them."""

@@ -202,6 +202,33 @@ class SealPlant:
         i = int(np.argmax(lam.real))
         return float(lam[i].real), float(abs(lam[i].imag) / (2 * np.pi))
 
+    def least_stable_mode(self) -> tuple[complex, NDArray[np.complex128]]:
+        """The eigenvalue ``lambda`` (1/s) of largest real part of the seal-linearised model
+        and its physical mode shape (complex, ``n_dof``; displacement part, so that
+        ``Re(z e^{lambda t})`` and ``Re(lambda z e^{lambda t})`` are a free motion's
+        displacements and velocities). Remembered per (seal parameters, speeds)."""
+        return cast(tuple[complex, NDArray[np.complex128]],
+                    self._cached(("mode", self.params, self.w), self._least_stable_mode))
+
+    def _least_stable_mode(self) -> tuple[complex, NDArray[np.complex128]]:
+        lin = self.linear_seal_model()
+        n = lin.M.shape[0]
+        Minv = np.linalg.inv(lin.M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-Minv @ lin.K, -Minv @ lin.damping(*self.w)]])
+        lam, vec = np.linalg.eig(A)
+        i = int(np.argmax(lam.real))
+        if lam[i].imag < 0:  # the conjugate pair's positive-frequency member
+            j = int(np.argmin(np.abs(lam - np.conj(lam[i]))))
+            i = j
+        shape = vec[:n, i]
+        if self.T is not None:
+            shape = self.T @ shape
+        # a canonical phase: the largest entry real and positive (machine-independent draw)
+        k = int(np.argmax(np.abs(shape)))
+        shape = shape * (abs(shape[k]) / shape[k])
+        return complex(lam[i]), np.ascontiguousarray(shape)
+
     def steady_state(self, rotor: str | None = None) -> tuple[Array, Array]:
         """Physical (q, v) of the seal-linearised harmonic unbalance response at t = 0
         (Newmark's discrete frequency), of one rotor's unbalances or (None) of all."""

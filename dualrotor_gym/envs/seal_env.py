@@ -201,7 +201,9 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.model: RotorSystem | ReducedModel = (reduce_model(sysm, n_modes)
                                                   if model == "reduced" else sysm)
         self.w_op = (rpm_to_rad_s(sysm.spec.lp_rpm), rpm_to_rad_s(sysm.spec.hp_rpm))
-        #: m/s per unit of an observed velocity (observe_velocity): OBS_SCALE * wL
+        #: m per unit of an observed displacement, and m/s per unit of an observed velocity
+        #: (observe_velocity): OBS_SCALE * wL
+        self.displacement_scale = OBS_SCALE
         self.velocity_scale = OBS_SCALE * self.w_op[0]
         self.control_dt, self.dt = float(control_dt), float(dt)
         self.force_limit, self.actuator_tau = float(force_limit), float(actuator_tau)
@@ -298,6 +300,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._prev_action[:] = 0.0
         self._history = [p.y.copy()]
         self.t, self._done = 0.0, False
+        self._on_start()
         self.episode = {"seal": {"k_s": val["k_s"], "mu": val["mu"], "N0": val["N0"],
                                  "r_s": r_s},
                         "unbalance_scale": val["unbalance_scale"],
@@ -307,6 +310,9 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self._viewer is not None:
             self._viewer.update(self._history, force=True)
         return self._observe(), info
+
+    def _on_start(self) -> None:
+        """Hook: the plant has started an episode, before the first observation."""
 
     def _perturbation(self, amp: float, rng: np.random.Generator
                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -349,29 +355,39 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         code = p.advance()
         self.t += self.control_dt
         self._prev_action[:] = a
-        w_ns, w_tot, w_eff = self.weights
-        eff = -w_eff * float(np.dot(a, a)) / a.size
-        if code == _ek.OK:
-            ms_res, ms_y, amp, c_state = p.stats.tolist()
-            ns = -w_ns * ms_res / REWARD_SCALE ** 2
-            tot = -w_tot * ms_y / REWARD_SCALE ** 2
+        ok = code == _ek.OK
+        terms = self._reward_terms(ok, a)
+        if ok:
+            amp, c_state = p.stats[2:].tolist()
             rub = amp > self.rub_clearance
             status = "rub" if rub else "ok"
             contact = CONTACT[int(c_state)]
             obs = self._observe()
             if self.render_mode is not None:
                 self._history.append(p.y.copy())
-        else:  # no finite state to score: the clearance's worth; the last observation
-            ns = -w_ns * (self.rub_clearance / REWARD_SCALE) ** 2
-            tot = -w_tot * (self.rub_clearance / REWARD_SCALE) ** 2
+        else:  # no finite state to score: the last observation
             status, contact, obs = "diverged", "unknown", self._obs.copy()
         terminated = status != "ok"
         self._done = terminated
         info = self._info(clipped, status, contact, code)
-        info["reward_terms"] = {"nonsync": ns, "total": tot, "effort": eff}
+        info["reward_terms"] = terms
         if self._viewer is not None:
             self._viewer.update(self._history, force=terminated)
-        return obs, ns + tot + eff, terminated, False, info
+        return obs, _sum_terms(terms), terminated, False, info
+
+    def _reward_terms(self, ok: bool, a: NDArray[np.float64]) -> dict[str, float]:
+        """The reward terms of a step (``ok``: it ended with a finite state) with the
+        applied action ``a``; the reward is their sum, in this order (see Rewards)."""
+        w_ns, w_tot, w_eff = self.weights
+        eff = -w_eff * float(np.dot(a, a)) / a.size
+        if ok:
+            ms_res, ms_y = self.plant.stats[:2].tolist()
+            ns = -w_ns * ms_res / REWARD_SCALE ** 2
+            tot = -w_tot * ms_y / REWARD_SCALE ** 2
+        else:  # no finite state to score: the clearance's worth
+            ns = -w_ns * (self.rub_clearance / REWARD_SCALE) ** 2
+            tot = -w_tot * (self.rub_clearance / REWARD_SCALE) ** 2
+        return {"nonsync": ns, "total": tot, "effort": eff}
 
     def _observe(self) -> NDArray[np.float32]:
         p = self.plant
@@ -426,6 +442,15 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self._viewer is not None:
             self._viewer.close()
         super().close()
+
+
+def _sum_terms(terms: dict[str, float]) -> float:
+    """The reward: the terms added left to right in their order (no leading 0.0)."""
+    vals = iter(terms.values())
+    total = next(vals)
+    for v in vals:
+        total += v
+    return float(total)
 
 
 _MUTABLE = (dict, np.ndarray)  # the info values _copied copies (others are shared as they are)

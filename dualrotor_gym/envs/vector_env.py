@@ -118,6 +118,8 @@ class DualRotorSealVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,  # noqa: RUF012 (VectorEnv's)
                 "render_modes": []}
+    #: the single env whose batch this is
+    env_class: type[DualRotorSealEnv] = DualRotorSealEnv
 
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int = 2000,
                  parallel: bool = False, threading_layer: str | None = None,
@@ -131,7 +133,7 @@ class DualRotorSealVectorEnv(VectorEnv):
             raise ParameterError("the vector env does not render (render_mode must be None)")
         if threading_layer is not None:
             _select_threading_layer(threading_layer, bool(parallel))
-        self.template = DualRotorSealEnv(**kwargs)
+        self.template = self.env_class(**kwargs)
         t = self.template
         self.num_envs = n = int(num_envs)
         self.max_episode_steps = int(max_episode_steps)
@@ -183,10 +185,15 @@ class DualRotorSealVectorEnv(VectorEnv):
         for k in _EPISODE_KEYS:
             self._episode[k][i] = info[k]
         self._obs[i] = obs
+        self._reset_extra(i)
         self._t[i] = 0.0
         self._steps[i] = 0
         self._autoreset[i] = False
         return info
+
+    def _reset_extra(self, i: int) -> None:
+        """Hook: copy env ``i``'s extra per-episode state from the template after its reset
+        (nothing in v0)."""
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None
@@ -256,12 +263,8 @@ class DualRotorSealVectorEnv(VectorEnv):
         self._steps[active] += 1
         ok = active & (self._codes == _ek.OK)
         bad = active & ~ok
-        w_ns, w_tot, w_eff = t.weights
         stats = self._stats
-        r_fail = (t.rub_clearance / REWARD_SCALE) ** 2
-        ns = np.where(ok, -w_ns * stats[:, 0] / REWARD_SCALE ** 2, -w_ns * r_fail)
-        tot = np.where(ok, -w_tot * stats[:, 1] / REWARD_SCALE ** 2, -w_tot * r_fail)
-        eff = -w_eff * np.einsum("ij,ij->i", a, a) / a.shape[1]
+        ns, tot, eff = self._reward_terms(ok, a)
         rub = ok & (stats[:, 2] > t.rub_clearance)
         self._observe(ok, a)
         rewards = np.where(active, ns + tot + eff, 0.0)
@@ -279,6 +282,20 @@ class DualRotorSealVectorEnv(VectorEnv):
             infos = self._add_info(infos, self._reset_one(int(i), None, None), int(i))
         self._autoreset = terminated | truncated
         return self._obs.copy(), rewards, terminated, truncated, infos
+
+    def _reward_terms(self, ok: NDArray[np.bool_], a: NDArray[np.float64]
+                      ) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                 NDArray[np.float64]]:
+        """``nonsync, total, effort`` of every env (the single env's formulas; the envs
+        that did not end ``ok`` are scored at the clearance)."""
+        t = self.template
+        w_ns, w_tot, w_eff = t.weights
+        stats = self._stats
+        r_fail = (t.rub_clearance / REWARD_SCALE) ** 2
+        ns = np.where(ok, -w_ns * stats[:, 0] / REWARD_SCALE ** 2, -w_ns * r_fail)
+        tot = np.where(ok, -w_tot * stats[:, 1] / REWARD_SCALE ** 2, -w_tot * r_fail)
+        eff = -w_eff * np.einsum("ij,ij->i", a, a) / a.shape[1]
+        return ns, tot, eff
 
     def _linear_operator(self) -> NDArray[np.float64]:
         """The batched kernel's ``CT`` (:func:`~dualrotor_gym.model._env_vector_kernels.
