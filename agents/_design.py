@@ -33,11 +33,11 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
+from dualrotor_gym.analysis.linear import StateSpace, discretize, state_space
+from dualrotor_gym.dynamics.reduction import ReducedModel, reduce_model
+from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.linear import StateSpace, discretize, state_space
-from dualrotor_gym.model.reduction import ReducedModel, reduce_model
-from dualrotor_gym.model.seal import SealParams
+from dualrotor_gym.fe.assembly import RotorSystem
 
 Array = NDArray[np.float64]
 

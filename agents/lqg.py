@@ -67,9 +67,9 @@ from agents._design import (
 )
 from agents.base import Agent, Array
 from agents.lqr import E_REF, Y_REF, lqr_weights
+from dualrotor_gym.analysis.linear import discretize, state_space
 from dualrotor_gym.envs.seal_env import OBS_SCALE
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.linear import discretize, state_space
 
 #: default floor of the measurement-noise std, m
 NOISE_FLOOR = 1e-8

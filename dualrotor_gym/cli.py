@@ -26,15 +26,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from dualrotor_gym.analysis.campbell import CampbellResult, campbell, mode_labels
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.errors import ParameterError, SpecError
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.campbell import CampbellResult, campbell, mode_labels
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.spec import DEFAULT_SEAL_RADIUS, RotorSystemSpec
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
+from dualrotor_gym.fe.spec import DEFAULT_SEAL_RADIUS, RotorSystemSpec
 
 if TYPE_CHECKING:
-    from dualrotor_gym.model.excitation import Unbalance
-    from dualrotor_gym.model.seal import SealParams
+    from dualrotor_gym.dynamics.excitation import Unbalance
+    from dualrotor_gym.dynamics.seal import SealParams
 
 
 def _system(spec: str | None) -> RotorSystem:
@@ -167,7 +167,7 @@ def seal_values(args: argparse.Namespace, spec: RotorSystemSpec) -> dict[str, fl
 
 def seal_params(args: argparse.Namespace, spec: RotorSystemSpec) -> SealParams | None:
     """The seal of a time simulation (see :func:`seal_values`); None when ``k_s`` is 0."""
-    from dualrotor_gym.model.seal import SealParams
+    from dualrotor_gym.dynamics.seal import SealParams
 
     values = seal_values(args, spec)
     if values["k_s"] == 0.0:
@@ -180,7 +180,7 @@ def seal_params(args: argparse.Namespace, spec: RotorSystemSpec) -> SealParams |
 
 def unbalances(args: argparse.Namespace, system: RotorSystem) -> list[Unbalance]:
     """The ``--unbalance-*`` options as Unbalance objects (rotors the model has)."""
-    from dualrotor_gym.model.excitation import Unbalance
+    from dualrotor_gym.dynamics.excitation import Unbalance
 
     out = []
     for rotor, node, mag in (("LP", args.unbalance_lp_node, args.unbalance_lp),
@@ -193,10 +193,10 @@ def unbalances(args: argparse.Namespace, system: RotorSystem) -> list[Unbalance]
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from dualrotor_gym.analysis.summary import reference_frequencies, support_summary
-    from dualrotor_gym.model.excitation import ConstantSpeed
-    from dualrotor_gym.model.integrate import NonlinearForce, simulate
-    from dualrotor_gym.model.reduction import reduce_model
-    from dualrotor_gym.model.seal import SealForce
+    from dualrotor_gym.dynamics.excitation import ConstantSpeed
+    from dualrotor_gym.dynamics.integrate import NonlinearForce, simulate
+    from dualrotor_gym.dynamics.reduction import reduce_model
+    from dualrotor_gym.dynamics.seal import SealForce
 
     system = _system(args.spec)
     spec = system.spec
@@ -251,7 +251,7 @@ def cmd_waterfall(args: argparse.Namespace) -> int:
     if args.save:
         written.append(str(w.save(args.save)))
     if args.out:
-        from dualrotor_gym.plots_response import plot_waterfalls
+        from dualrotor_gym.plots.response import plot_waterfalls
 
         _save(plot_waterfalls(w), Path(args.out))
         written.append(args.out)
@@ -291,8 +291,8 @@ def _grid(option: str, values: list[str], lower: float, open_lower: bool) -> np.
 
 
 def cmd_stability(args: argparse.Namespace) -> int:
-    from dualrotor_gym.model.seal import SealParams
-    from dualrotor_gym.model.stability import stability_boundary, stability_map
+    from dualrotor_gym.analysis.stability import stability_boundary, stability_map
+    from dualrotor_gym.dynamics.seal import SealParams
 
     system = _system(args.spec)
     spec = system.spec
@@ -308,7 +308,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
                       "mu", mus, n_modes=args.n_modes)
     boundary = stability_boundary(m)
     if args.out:
-        from dualrotor_gym.plots_response import plot_stability_map
+        from dualrotor_gym.plots.response import plot_stability_map
 
         _save(plot_stability_map(m), Path(args.out))
     if args.json:
@@ -381,7 +381,7 @@ def _add_seal_options(p: argparse.ArgumentParser, *, k_s: bool = True, mu: bool 
 
 
 def _add_unbalance_options(p: argparse.ArgumentParser) -> None:
-    from dualrotor_gym.model.excitation import DEFAULT_MODEL_UNBALANCE
+    from dualrotor_gym.dynamics.excitation import DEFAULT_MODEL_UNBALANCE
 
     (_, lp_node, lp_mag), (_, hp_node, hp_mag) = DEFAULT_MODEL_UNBALANCE
     p.add_argument("--unbalance-lp", type=_nonneg_float, default=lp_mag,

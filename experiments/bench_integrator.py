@@ -31,14 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import reduce_model
-from dualrotor_gym.model.results import SimulationResult
-from dualrotor_gym.model.seal import SealForce, SealParams
-from dualrotor_gym.model.spec import spec_from_dict
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import reduce_model
+from dualrotor_gym.dynamics.results import SimulationResult
+from dualrotor_gym.dynamics.seal import SealForce, SealParams
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
+from dualrotor_gym.fe.spec import spec_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 TOML = ROOT / "dualrotor_gym" / "data" / "default_engine.toml"

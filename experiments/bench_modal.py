@@ -16,16 +16,16 @@ from collections.abc import Callable
 import numpy as np
 import scipy.linalg as sla
 
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.campbell import campbell
-from dualrotor_gym.model.modal import (
+from dualrotor_gym.analysis.campbell import campbell
+from dualrotor_gym.analysis.modal import (
     block_state_matrix,
     modal_analysis,
     rpm_to_rad_s,
     state_matrix,
     uncoupled_blocks,
 )
-from dualrotor_gym.model.spec import load_spec
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import load_spec
 
 
 def best_of(fn: Callable[[], object], repeat: int) -> float:

@@ -17,12 +17,12 @@ import dataclasses
 
 import numpy as np
 
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.campbell import campbell, mode_labels
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.seal import SealParams
-from dualrotor_gym.model.spec import load_spec
-from dualrotor_gym.model.stability import seal_modes, stability_vs_speed
+from dualrotor_gym.analysis.campbell import campbell, mode_labels
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.analysis.stability import seal_modes, stability_vs_speed
+from dualrotor_gym.dynamics.seal import SealParams
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import load_spec
 
 CASES = [  # (k_s N/m, mu, paper says unstable?)
     (1e7, 0.3, False), (2e7, 0.3, False), (5e7, 0.3, True), (2e7, 0.05, False),

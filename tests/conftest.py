@@ -1,7 +1,7 @@
 """Shared builders of small rotor descriptions for the model tests.
 
 The builders return plain dicts in the shape of the TOML rotor file (see
-``dualrotor_gym.model.spec.spec_from_dict``), so a test can still edit any field before
+``dualrotor_gym.fe.spec.spec_from_dict``), so a test can still edit any field before
 validating; ``build_system`` validates and assembles one. They are exposed as
 session-scoped fixtures that return the builder functions (session scope keeps them usable
 inside hypothesis tests).
@@ -17,8 +17,8 @@ import pytest
 from hypothesis import settings
 from threadpoolctl import threadpool_limits
 
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.spec import spec_from_dict
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import spec_from_dict
 
 STEEL = {"E": 2.1e11, "poisson": 0.3, "rho": 7800.0}
 

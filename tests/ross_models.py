@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dualrotor_gym.model.spec import RotorSystemSpec
+from dualrotor_gym.fe.spec import RotorSystemSpec
 
 Array = NDArray[np.float64]
 

@@ -1,4 +1,4 @@
-"""Slow, readable NumPy/SciPy twin of the seal kernel (``dualrotor_gym.model._seal_kernels``).
+"""Slow, readable NumPy/SciPy twin of the seal kernel (``dualrotor_gym.kernels.seal``).
 
 Written to read like ``shared/design/seal-model.md``, one angle at a time, and independent of
 the kernel's tricks: the contact arc is found numerically (sign changes on a grid refined with
@@ -12,7 +12,7 @@ import numpy as np
 from scipy.integrate import quad_vec
 from scipy.optimize import brentq
 
-from dualrotor_gym.model.seal import SealParams
+from dualrotor_gym.dynamics.seal import SealParams
 
 TWO_PI = 2.0 * np.pi
 

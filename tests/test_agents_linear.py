@@ -24,10 +24,10 @@ from agents._design import (
 from agents.lqg import LQGAgent
 from agents.lqr import FullStateLQRAgent, lqr_weights
 from agents.velocity import DEFAULT_GAIN, VelocityFeedbackAgent, closed_loop, collocation
+from dualrotor_gym.analysis.linear import StateSpace, discretize, state_space
+from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.envs.seal_env import OBS_SCALE
 from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv
-from dualrotor_gym.model.linear import StateSpace, discretize, state_space
-from dualrotor_gym.model.seal import SealParams
 
 
 @pytest.fixture(scope="module")

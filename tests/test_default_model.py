@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.campbell import CampbellResult, campbell
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.spec import load_spec
+from dualrotor_gym.analysis.campbell import CampbellResult, campbell
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import load_spec
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +109,7 @@ def _total_mass(sysm: RotorSystem) -> float:
 
 
 def test_refine_preserves_the_model() -> None:
-    from dualrotor_gym.model.spec import refine
+    from dualrotor_gym.fe.spec import refine
 
     spec = load_spec()
     base = RotorSystem.from_spec(spec)
@@ -126,7 +126,7 @@ def test_default_mesh_discretisation_error() -> None:
     """Mesh convergence of the shipped mesh at the operating point (documented in
     docs/default_model.md): errors against a 4x refined mesh fall at O(h^2) (the conical
     Timoshenko elements; uniform ones converge at O(h^4)) and stay below 0.5%."""
-    from dualrotor_gym.model.spec import refine
+    from dualrotor_gym.fe.spec import refine
 
     spec = load_spec()
     wl, wh = rpm_to_rad_s(spec.lp_rpm), rpm_to_rad_s(spec.hp_rpm)

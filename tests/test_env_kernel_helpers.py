@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dualrotor_gym.model import _env_kernels as ek
-from dualrotor_gym.model import _env_newton_kernels as enk
-from dualrotor_gym.model._integrate_kernels import lu_small, lu_solve_small
+from dualrotor_gym.envs._kernels import newton as enk
+from dualrotor_gym.envs._kernels import step as ek
+from dualrotor_gym.kernels.newmark import lu_small, lu_solve_small
 
 
 def _eliminate(A: np.ndarray, b: np.ndarray) -> None:
@@ -124,7 +124,7 @@ def test_batched_linear_operator_matches_the_single_env_products() -> None:
     """``_env_vector_kernels.linear_operator``'s one matrix product gives the single-env
     kernel's ``q_lin`` (``linear_part``) and seal rows (``_seal_rows``) to round-off: the
     same sums in another order, ~1e-15 of the largest term (1e-13 leaves room)."""
-    from dualrotor_gym.model._env_vector_kernels import linear_operator
+    from dualrotor_gym.envs._kernels.vector import linear_operator
 
     rng = np.random.default_rng(11)
     n, n_unb, n_act = 78, 2, 4

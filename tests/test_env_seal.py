@@ -12,13 +12,13 @@ import pytest
 from numpy.typing import NDArray
 
 import dualrotor_gym  # noqa: F401  (registers the environments)
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes
+from dualrotor_gym.dynamics.excitation import ConstantSpeed
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.seal import SealForce
 from dualrotor_gym.envs import DualRotorSealEnv
 from dualrotor_gym.envs.params import SPLITS
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.excitation import ConstantSpeed
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.seal import SealForce
-from dualrotor_gym.model.stability import growth_rate, seal_modes
 
 ZERO = np.zeros(4, dtype=np.float32)
 
@@ -98,7 +98,7 @@ def test_newton_jacobian_is_kept_over_full_contact_and_renewed_when_it_must() ->
     unchanged) and substeps stop after one iteration on its measured rate; over strongly
     nonlinear partial contact (the run of test_partial_contact_equals_simulate, which
     checks the values) it is renewed."""
-    from dualrotor_gym.model import _env_newton_kernels as ek
+    from dualrotor_gym.envs._kernels import newton as ek
 
     e = DualRotorSealEnv(k_s=1e7, perturbation=1e-6)
     e.reset(seed=1)

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import dualrotor_gym  # noqa: F401  (registers the environments)
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.dynamics.excitation import SpeedRamp
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.seal import SealForce
 from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.excitation import SpeedRamp
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.seal import SealForce
 
 ENV_ID = "DualRotorSealSpeed-v0"
 if ENV_ID not in gym.registry:  # until dualrotor_gym/__init__.py registers it

@@ -11,8 +11,8 @@ from gymnasium.vector import AutoresetMode
 
 import dualrotor_gym  # noqa: F401  (registers the environments)
 from dualrotor_gym.envs import DualRotorSealEnv
+from dualrotor_gym.envs._kernels.vector import CHUNK
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
-from dualrotor_gym.model._env_vector_kernels import CHUNK
 
 ID = "DualRotorSeal-v0"
 # ranges, noise, velocities and the previous action: every per-env random stream is used

@@ -22,9 +22,9 @@ import math
 import numpy as np
 import pytest
 
-from dualrotor_gym.model.campbell import campbell
-from dualrotor_gym.model.elements import cowper_shear_coefficient
-from dualrotor_gym.model.modal import modal_analysis
+from dualrotor_gym.analysis.campbell import campbell
+from dualrotor_gym.analysis.modal import modal_analysis
+from dualrotor_gym.fe.elements import cowper_shear_coefficient
 
 E_STEEL, NU, RHO = 2.1e11, 0.3, 7800.0
 G_STEEL = E_STEEL / (2.0 * (1.0 + NU))

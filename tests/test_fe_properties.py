@@ -17,14 +17,14 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from numpy.polynomial import Polynomial
 
-from dualrotor_gym.model.elements import (
+from dualrotor_gym.analysis.modal import modal_analysis
+from dualrotor_gym.fe.elements import (
     XZ_PLANE,
     YZ_PLANE,
     beam_matrices,
     cowper_shear_coefficient,
 )
-from dualrotor_gym.model.modal import modal_analysis
-from dualrotor_gym.model.spec import BeamSpec, Material, spec_from_dict
+from dualrotor_gym.fe.spec import BeamSpec, Material, spec_from_dict
 
 # few examples: each one assembles and eigen-solves small models (<= 100 states)
 FEW = settings(max_examples=12, deadline=None, derandomize=True,
@@ -91,7 +91,7 @@ def model(rotor_list, bearings, mats, **damping):
 
 def state_eigenvalues(system, w_lp: float, w_hp: float = 0.0) -> np.ndarray:
     """All 2n eigenvalues of the first-order form, computed here independently of
-    dualrotor_gym.model.modal (no block splitting, no filtering)."""
+    dualrotor_gym.analysis.modal (no block splitting, no filtering)."""
     n = system.n_dof
     minv = np.linalg.inv(system.M)
     a = np.block([[np.zeros((n, n)), np.eye(n)],

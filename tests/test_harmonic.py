@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from test_integrate import rotor
 
-from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
-from dualrotor_gym.model.harmonic import unbalance_steady_state
-from dualrotor_gym.model.integrate import simulate
+from dualrotor_gym.analysis.harmonic import unbalance_steady_state
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.dynamics.integrate import simulate
 
 
 def test_starting_on_the_harmonic_steady_state_removes_the_transient() -> None:

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, SpeedFunction, SpeedRamp, Unbalance
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import ReducedModel, reduce_model
+from dualrotor_gym.dynamics.results import SEAL_LOAD_COLUMNS, SimulationResult
+from dualrotor_gym.dynamics.seal import SealForce, SealParams, seal_load
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.excitation import ConstantSpeed, SpeedFunction, SpeedRamp, Unbalance
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.reduction import ReducedModel, reduce_model
-from dualrotor_gym.model.results import SEAL_LOAD_COLUMNS, SimulationResult
-from dualrotor_gym.model.seal import SealForce, SealParams, seal_load
-from dualrotor_gym.model.spec import spec_from_dict
-from dualrotor_gym.model.stability import growth_rate, seal_modes
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import spec_from_dict
 
 
 def rotor(damping: float = 0.0, cross: float = 0.0) -> RotorSystem:

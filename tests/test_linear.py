@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dualrotor_gym.analysis.linear import discretize, state_space
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes
+from dualrotor_gym.dynamics.excitation import ConstantSpeed
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import reduce_model
+from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.linear import discretize, state_space
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import reduce_model
-from dualrotor_gym.model.seal import SealParams
-from dualrotor_gym.model.stability import growth_rate, seal_modes
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
 
 WL, WH = rpm_to_rad_s(10780.0), rpm_to_rad_s(14000.0)
 SEAL = SealParams(k_s=5e7, N0=50.0, mu=0.3, r_s=0.04)

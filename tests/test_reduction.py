@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import (
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import (
     ReducedModel,
     canonical_modes,
     default_retained_dofs,
     reduce_model,
 )
-from dualrotor_gym.model.seal import SealForce, SealParams
+from dualrotor_gym.dynamics.seal import SealForce, SealParams
+from dualrotor_gym.errors import ParameterError
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
 
 
 @pytest.fixture(scope="module")

@@ -14,11 +14,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-from dualrotor_gym.model.assembly import assemble
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.reduction import reduce_model
-from dualrotor_gym.model.seal import SealParams
-from dualrotor_gym.model.stability import with_seal
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.analysis.stability import with_seal
+from dualrotor_gym.dynamics.reduction import reduce_model
+from dualrotor_gym.dynamics.seal import SealParams
+from dualrotor_gym.fe.assembly import assemble
 
 DEFAULT_N_MODES = 60  # the choice of experiments/convergence/rom_accuracy.py
 FREQ_TOL, GROWTH_TOL = 1e-4, 1e-2  # the criteria

@@ -30,11 +30,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.elements import beam_matrices
-from dualrotor_gym.model.modal import WHIRL_MIN_AMPLITUDE, WHIRL_TOLERANCE, modal_analysis
-from dualrotor_gym.model.modal import rpm_to_rad_s as rad
-from dualrotor_gym.model.spec import BeamSpec, Material, spec_from_dict
+from dualrotor_gym.analysis.modal import WHIRL_MIN_AMPLITUDE, WHIRL_TOLERANCE, modal_analysis
+from dualrotor_gym.analysis.modal import rpm_to_rad_s as rad
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.elements import beam_matrices
+from dualrotor_gym.fe.spec import BeamSpec, Material, spec_from_dict
 from tests import ross_models as rm
 
 pytestmark = pytest.mark.ross

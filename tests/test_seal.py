@@ -1,4 +1,4 @@
-"""Tests of the inter-shaft seal model (dualrotor_gym.model.seal) against
+"""Tests of the inter-shaft seal model (dualrotor_gym.dynamics.seal) against
 shared/design/seal-model.md, the slow twin in tests/seal_reference.py, and closed forms.
 
 Parameters: k_s = 2e6 N/m, N0 = 200 N (z0 = 1e-4 m), mu = 0.2, r_s = 0.05 m, so
@@ -17,8 +17,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from seal_reference import face_state, seal_load_reference, spring_energy
 
-from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.seal import (
+from dualrotor_gym.dynamics.seal import (
     SealFace,
     SealForce,
     SealParams,
@@ -26,6 +25,7 @@ from dualrotor_gym.model.seal import (
     seal_linearisation,
     seal_load,
 )
+from dualrotor_gym.errors import ParameterError
 
 P = SealParams(k_s=2e6, N0=200.0, mu=0.2, r_s=0.05)
 # option sets: the paper's face; two opposite faces with axial offsets; lateral normal load

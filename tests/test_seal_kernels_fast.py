@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dualrotor_gym.model import _seal_kernels as sk
-from dualrotor_gym.model._env_newton_kernels import contact_state
-from dualrotor_gym.model.seal import SealFace, SealParams, kernel_args
+from dualrotor_gym.dynamics.seal import SealFace, SealParams, kernel_args
+from dualrotor_gym.envs._kernels.newton import contact_state
+from dualrotor_gym.kernels import seal as sk
 
 
 def _general(q, qd, args):

@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dualrotor_gym.errors import SpecError
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.spec import RotorSystemSpec, load_spec, spec_from_dict
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import RotorSystemSpec, load_spec, spec_from_dict
 
 
 def base() -> dict[str, Any]:
@@ -500,7 +500,7 @@ def test_seal_parameter_validation(key: str, value: float, match: str) -> None:
 
     import tomllib
 
-    from dualrotor_gym.model.spec import load_spec
+    from dualrotor_gym.fe.spec import load_spec
 
     text = resources.files("dualrotor_gym.data").joinpath("default_engine.toml").read_text()
     d = tomllib.loads(text)

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 from scipy.signal import find_peaks
 
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes, stability_map, with_seal
+from dualrotor_gym.dynamics.excitation import ConstantSpeed
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.seal import SealForce, SealParams
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.seal import SealForce, SealParams
-from dualrotor_gym.model.stability import growth_rate, seal_modes, stability_map, with_seal
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
 
 WL, WH = rpm_to_rad_s(10780.0), rpm_to_rad_s(14000.0)
 
@@ -94,7 +94,7 @@ def test_without_seal_the_model_is_stable(system: RotorSystem) -> None:
 
 
 def test_stability_vs_speed_matches_pointwise(system: RotorSystem) -> None:
-    from dualrotor_gym.model.stability import stability_vs_speed
+    from dualrotor_gym.analysis.stability import stability_vs_speed
 
     p = SealParams(k_s=5e7, N0=50.0, mu=0.3, r_s=0.04)
     speeds = np.array([0.5 * WL, WL])

@@ -10,16 +10,16 @@ import numpy as np
 import pytest
 from rotor_files import DAMPED_TOML
 
+from dualrotor_gym.analysis.harmonic import unbalance_steady_state
 from dualrotor_gym.analysis.spectra import amplitude_spectrum, find_peaks
+from dualrotor_gym.analysis.stability import StabilityMap, stability_boundary, zero_crossings
 from dualrotor_gym.analysis.waterfall import WaterfallResult, waterfall
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import reduce_model
+from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
-from dualrotor_gym.model.harmonic import unbalance_steady_state
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.reduction import reduce_model
-from dualrotor_gym.model.seal import SealParams
-from dualrotor_gym.model.stability import StabilityMap, stability_boundary, zero_crossings
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
 
 RATIO = 14000.0 / 10780.0  # the default model's operating speed ratio
 LP_RPM = np.array([6000.0, 8500.0, 10780.0])
@@ -267,7 +267,7 @@ def test_response_plots_return_figures_and_write_png(linear: WaterfallResult,
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    from dualrotor_gym.plots_response import (
+    from dualrotor_gym.plots.response import (
         plot_orbit,
         plot_spectrum,
         plot_stability_map,

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from dualrotor_gym.analysis.campbell import campbell
 from dualrotor_gym.analysis.spectra import (
     amplitude_spectrum,
     combination_candidates,
@@ -20,9 +21,8 @@ from dualrotor_gym.analysis.spectra import (
     label_peaks,
     orbit_whirl,
 )
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.campbell import campbell
-from dualrotor_gym.model.results import SimulationResult
+from dualrotor_gym.dynamics.results import SimulationResult
+from dualrotor_gym.fe.assembly import RotorSystem
 
 # Modes named for labelling (lowest tracked branches) and the largest combination order.
 N_LABEL_MODES = 14

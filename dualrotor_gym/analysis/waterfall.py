@@ -1,7 +1,7 @@
 """Waterfalls: steady-state spectra over a sweep of speeds along the operating speed ratio.
 
 For each LP speed ``wL`` of a list the HP rotor turns at ``wH = ratio * wL`` (rad/s); a
-constant-speed simulation (:func:`dualrotor_gym.model.integrate.simulate`) runs for a
+constant-speed simulation (:func:`dualrotor_gym.dynamics.integrate.simulate`) runs for a
 settling time and then an analysis window (both in s), and the Hann amplitude spectrum
 (:func:`dualrotor_gym.analysis.spectra.amplitude_spectrum`) of each chosen channel over
 the window is kept: the data of the paper's waterfall figures (Figs. 8-10).
@@ -21,7 +21,7 @@ back in the order of the speeds. A run that diverges or rubs is recorded with it
 and message and a zero spectrum; the sweep goes on.
 
 The module also reads the stability boundary off a
-:class:`~dualrotor_gym.model.stability.StabilityMap` (:func:`stability_boundary`).
+:class:`~dualrotor_gym.analysis.stability.StabilityMap` (:func:`stability_boundary`).
 """
 
 from __future__ import annotations
@@ -41,16 +41,16 @@ from numpy.typing import ArrayLike, NDArray
 from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
+from dualrotor_gym.analysis.harmonic import unbalance_steady_state
 from dualrotor_gym.analysis.spectra import amplitude_spectrum, find_peaks
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.dynamics.integrate import NonlinearForce, recorded_dofs, simulate
+from dualrotor_gym.dynamics.reduction import ReducedModel, reduce_model
+from dualrotor_gym.dynamics.results import STATUSES
+from dualrotor_gym.dynamics.seal import SealForce, SealParams
 from dualrotor_gym.errors import ParameterError, SpecError, check_positive
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
-from dualrotor_gym.model.harmonic import unbalance_steady_state
-from dualrotor_gym.model.integrate import NonlinearForce, recorded_dofs, simulate
-from dualrotor_gym.model.reduction import ReducedModel, reduce_model
-from dualrotor_gym.model.results import STATUSES
-from dualrotor_gym.model.seal import SealForce, SealParams
-from dualrotor_gym.model.spec import RotorSystemSpec, load_spec
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
+from dualrotor_gym.fe.spec import RotorSystemSpec, load_spec
 
 Array = NDArray[np.float64]
 MIN_WINDOW_SAMPLES = 16
@@ -276,7 +276,8 @@ def _work(i: int, lp: float, hp: float) -> tuple[int, tuple[str, str, Array]]:
 
 
 def recorded_channels(system: RotorSystem) -> list[str]:
-    """Channels a simulation records (see :func:`~dualrotor_gym.model.integrate.recorded_dofs`)."""
+    """Channels a simulation records (see
+    :func:`~dualrotor_gym.dynamics.integrate.recorded_dofs`)."""
     return recorded_dofs(system)[1]
 
 

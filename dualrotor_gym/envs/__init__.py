@@ -7,9 +7,10 @@ DualRotorSealVectorEnv` through ``gymnasium.make_vec``). ``DualRotorSealSpeed-v0
 (:class:`DualRotorSealSpeedEnv`): speed-schedule commands to reach a target operating point
 across critical speeds (``max_episode_steps=4000``). ``import dualrotor_gym`` registers both.
 
-Layers: this package imports :mod:`dualrotor_gym.model`; the model never imports Gymnasium.
+Layers: this package imports fe, dynamics, analysis and kernels; none of them imports
+Gymnasium or the envs.
 The physics of a step lives in :mod:`dualrotor_gym.envs.plant` (no Gymnasium there) and the
-numba kernel ``dualrotor_gym.model._env_kernels``.
+numba kernel ``dualrotor_gym.envs._kernels.step``.
 """
 
 from __future__ import annotations

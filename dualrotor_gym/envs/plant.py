@@ -18,14 +18,14 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model import _env_newton_kernels as _enk
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.excitation import Unbalance, unbalance_force
-from dualrotor_gym.model.harmonic import unbalance_steady_state
-from dualrotor_gym.model.reduction import ReducedModel
-from dualrotor_gym.model.seal import SealParams, kernel_args, seal_linearisation, seal_load
-from dualrotor_gym.model.stability import growth_rate, seal_modes
+from dualrotor_gym.analysis.harmonic import unbalance_steady_state
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes
+from dualrotor_gym.dynamics.excitation import Unbalance, unbalance_force
+from dualrotor_gym.dynamics.reduction import ReducedModel
+from dualrotor_gym.dynamics.seal import SealParams, kernel_args, seal_linearisation, seal_load
+from dualrotor_gym.envs._kernels import newton as _enk
+from dualrotor_gym.envs._kernels import step as _ek
+from dualrotor_gym.fe.assembly import RotorSystem
 
 Array = NDArray[np.float64]
 _step_kernel = cast(Callable[..., int], _ek.env_step)
@@ -158,7 +158,7 @@ class SealPlant:
         """The model with the seal linearised about the centred state added."""
         k_lin, c_lin = seal_linearisation(self.w[0], self.w[1], self.params)
         if self.T is None:
-            from dualrotor_gym.model.stability import with_seal
+            from dualrotor_gym.analysis.stability import with_seal
             return with_seal(self.system, self.w[0], self.w[1], self.params)
         Ts = self.Ts
         model = cast(ReducedModel, self.model)

@@ -11,17 +11,17 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.dynamics.excitation import DEFAULT_MODEL_UNBALANCE, Unbalance
+from dualrotor_gym.dynamics.reduction import ReducedModel, canonical_modes, reduce_model
+from dualrotor_gym.dynamics.seal import SealParams
+from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs.params import SPLITS, Value, check_value, sample
 from dualrotor_gym.envs.plant import CONTACT, STATUS, SealPlant
 from dualrotor_gym.envs.render import HumanRenderer, render_rgb
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import DEFAULT_MODEL_UNBALANCE, Unbalance
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import ReducedModel, canonical_modes, reduce_model
-from dualrotor_gym.model.seal import SealParams
-from dualrotor_gym.model.spec import DEFAULT_SEAL_RADIUS
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
+from dualrotor_gym.fe.spec import DEFAULT_SEAL_RADIUS
 
 OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
 REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2

@@ -10,16 +10,16 @@ import scipy.linalg as sla
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.analysis.stability import stability_vs_speed
+from dualrotor_gym.dynamics.excitation import unbalance_force
+from dualrotor_gym.dynamics.seal import seal_load
+from dualrotor_gym.envs._kernels import speed as _sk
+from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs.params import check_value, sample
 from dualrotor_gym.envs.plant import SealPlant, _f64
 from dualrotor_gym.envs.seal_env import DualRotorSealEnv
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model import _env_speed_kernels as _sk
-from dualrotor_gym.model.excitation import unbalance_force
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.seal import seal_load
-from dualrotor_gym.model.stability import stability_vs_speed
 
 _speed_kernel = _sk.speed_env_step
 BANDS = ("reduced", "full", "none")

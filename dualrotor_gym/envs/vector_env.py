@@ -36,11 +36,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
+from dualrotor_gym.envs._kernels import step as _ek
+from dualrotor_gym.envs._kernels import vector as _evk
 from dualrotor_gym.envs.plant import CONTACT, STATUS
 from dualrotor_gym.envs.seal_env import _PLANT_STATE, OBS_SCALE, REWARD_SCALE, DualRotorSealEnv
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model import _env_vector_kernels as _evk
 
 _SEAL_KEYS = ("k_s", "mu", "N0", "r_s")
 _EPISODE_KEYS = ("unbalance_scale", "perturbation_m", "growth_rate", "growth_frequency_hz")

@@ -1,60 +1,7 @@
-"""Harmonic (steady-state) unbalance response of the linear, or seal-linearised, system.
+"""Compatibility alias: moved to :mod:`dualrotor_gym.analysis.harmonic` (issue 10).
 
-Each unbalance ``u`` on a rotor turning at ``w`` loads its node with
-``Fx + i*Fy``-style components ``F^x = u w^2 e^{i phi}``, ``F^y = -i u w^2 e^{i phi}``
-(so that ``Fx = u w^2 cos(w t + phi)``, ``Fy = u w^2 sin(w t + phi)``), and the linear
-steady state is ``q(t) = sum_u Re(Q_u e^{i w_u t})`` with
-
-    (K - w_u^2 M + i w_u D) Q_u = F^_u,      D = C + wL G_LP + wH G_HP.
-
-Starting a time simulation from ``q(0), q'(0)`` of this state removes the start-up
-transient that a sudden unbalance at full speed rings in the lightly damped modes.
+Re-exports that module's public names; new code imports from the new path.
 """
 
-from __future__ import annotations
-
-from collections.abc import Sequence
-
-import numpy as np
-from numpy.typing import NDArray
-
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.excitation import Unbalance
-from dualrotor_gym.model.reduction import ReducedModel
-
-Array = NDArray[np.float64]
-
-
-def unbalance_steady_state(model: RotorSystem | ReducedModel, lp_speed: float,
-                           hp_speed: float, unbalance: Sequence[Unbalance],
-                           dt: float | None = None, t: float = 0.0) -> tuple[Array, Array]:
-    """Physical displacements (m, rad) and velocities of the harmonic steady state at ``t``.
-
-    ``model`` is the full system (which may carry a linearised seal, see
-    :func:`dualrotor_gym.model.stability.with_seal`) or a reduced model (solved in its
-    coordinates). With ``dt`` the operator uses Newmark's discrete frequency
-    ``Wn = (2/dt) tan(W dt/2)`` (the force keeps ``W``), so a Newmark run started there has
-    no transient at all; without it, the continuous ``Wn = W``.
-    """
-    system = model.system if isinstance(model, ReducedModel) else model
-    T = model.T if isinstance(model, ReducedModel) else None
-    D = model.damping(lp_speed, hp_speed)
-    q = np.zeros(system.n_dof)
-    v = np.zeros(system.n_dof)
-    for u in unbalance:
-        w = lp_speed if u.rotor == "LP" else hp_speed
-        if w == 0.0 or u.magnitude == 0.0:
-            continue
-        wn = w if dt is None else 2.0 / dt * np.tan(0.5 * w * dt)
-        f = np.zeros(system.n_dof, dtype=np.complex128)
-        ix = system.dof(u.rotor, u.node, "x")
-        f[ix] = u.magnitude * w * w * np.exp(1j * u.phase)
-        f[ix + 1] = -1j * f[ix]
-        rhs = f if T is None else T.T @ f
-        Q = np.linalg.solve(model.K - wn * wn * model.M + 1j * wn * D, rhs)
-        if T is not None:
-            Q = T @ Q
-        e = np.exp(1j * w * t)
-        q += np.real(Q * e)
-        v += np.real(1j * wn * Q * e)
-    return q, v
+from dualrotor_gym.analysis.harmonic import Array as Array
+from dualrotor_gym.analysis.harmonic import unbalance_steady_state as unbalance_steady_state

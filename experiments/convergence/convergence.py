@@ -68,12 +68,12 @@ from rom_accuracy import (  # noqa: E402
     seal_params,
 )
 
-from dualrotor_gym.model.assembly import RotorSystem, assemble  # noqa: E402
-from dualrotor_gym.model.excitation import ConstantSpeed  # noqa: E402
-from dualrotor_gym.model.integrate import simulate  # noqa: E402
-from dualrotor_gym.model.results import SimulationResult  # noqa: E402
-from dualrotor_gym.model.seal import SealForce, SealParams, seal_load  # noqa: E402
-from dualrotor_gym.model.stability import growth_rate, seal_modes  # noqa: E402
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes  # noqa: E402
+from dualrotor_gym.dynamics.excitation import ConstantSpeed  # noqa: E402
+from dualrotor_gym.dynamics.integrate import simulate  # noqa: E402
+from dualrotor_gym.dynamics.results import SimulationResult  # noqa: E402
+from dualrotor_gym.dynamics.seal import SealForce, SealParams, seal_load  # noqa: E402
+from dualrotor_gym.fe.assembly import RotorSystem, assemble  # noqa: E402
 
 Array = NDArray[np.float64]
 DTS = (2e-4, 1e-4, 5e-5, 2.5e-5, 1.25e-5)  # the finest is the reference

@@ -10,7 +10,7 @@ Default engine model (``assemble()``) at the operating point (LP 10,780 rpm, HP 
 rpm), seal ``SealParams(k_s, N0=50, mu=0.3, r_s=0.04)``, unbalance ``LP node 1, 1e-4 kg m``
 and ``HP node 17, 4e-5 kg m``; a stable case (``k_s = 1e7``) and an unstable one
 (``k_s = 5e7``, compared over its growing phase, before contact loss limits it). For each
-count of retained normal modes ``n`` (:func:`dualrotor_gym.model.reduction.reduce_model`,
+count of retained normal modes ``n`` (:func:`dualrotor_gym.dynamics.reduction.reduce_model`,
 plus its static correction at the supports and the seal):
 
 (a) frequency error of the lowest ``--n-freq`` damped modes of the linearised
@@ -45,14 +45,14 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import ConstantSpeed, Unbalance
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
-from dualrotor_gym.model.reduction import reduce_model
-from dualrotor_gym.model.results import SimulationResult
-from dualrotor_gym.model.seal import SealForce, SealParams
-from dualrotor_gym.model.stability import with_seal
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.analysis.stability import with_seal
+from dualrotor_gym.dynamics.excitation import ConstantSpeed, Unbalance
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import reduce_model
+from dualrotor_gym.dynamics.results import SimulationResult
+from dualrotor_gym.dynamics.seal import SealForce, SealParams
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
 
 Array = NDArray[np.float64]
 CArray = NDArray[np.complex128]

@@ -33,10 +33,10 @@ sys.path.insert(0, str(HERE))
 
 from geometry import HP_RPM, LP_RPM, Tuning, build  # noqa: E402
 
-from dualrotor_gym.model.assembly import RotorSystem  # noqa: E402
-from dualrotor_gym.model.campbell import campbell  # noqa: E402
-from dualrotor_gym.model.modal import rpm_to_rad_s  # noqa: E402
-from dualrotor_gym.model.spec import spec_from_dict  # noqa: E402
+from dualrotor_gym.analysis.campbell import campbell  # noqa: E402
+from dualrotor_gym.analysis.modal import rpm_to_rad_s  # noqa: E402
+from dualrotor_gym.fe.assembly import RotorSystem  # noqa: E402
+from dualrotor_gym.fe.spec import spec_from_dict  # noqa: E402
 
 TARGET_H2_FW = 119.5  # Hz [inferred from the paper's combination tones]
 TARGET_L5_BW = 187.8  # Hz [inferred]

@@ -9,10 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from dualrotor_gym.model.assembly import RotorSystem, assemble
-from dualrotor_gym.model.excitation import Unbalance, balance_grade_unbalance
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.seal import SealForce, SealParams
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.dynamics.excitation import Unbalance, balance_grade_unbalance
+from dualrotor_gym.dynamics.seal import SealForce, SealParams
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
 
 OUT = Path(__file__).resolve().parent / "figures"
 

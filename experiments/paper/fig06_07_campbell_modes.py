@@ -15,8 +15,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import OUT, system
 
-from dualrotor_gym.model.campbell import campbell, mode_labels
-from dualrotor_gym.model.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.analysis.campbell import campbell, mode_labels
+from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.plots import plot_campbell, plot_mode_shapes
 
 

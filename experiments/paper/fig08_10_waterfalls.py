@@ -22,11 +22,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import CASES, OUT, system, unbalance
 
+from dualrotor_gym.analysis.campbell import campbell
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.analysis.spectra import combination_candidates, find_peaks, label_peaks
 from dualrotor_gym.analysis.waterfall import WaterfallResult, waterfall
-from dualrotor_gym.model.campbell import campbell
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.seal import SealParams
+from dualrotor_gym.dynamics.seal import SealParams
 
 REL = 0.05  # a component counts when above this fraction of the largest line at its speed
 
@@ -74,7 +74,7 @@ def main() -> None:
     freqs = sweep.frequency_hz[1:]
     OUT.mkdir(parents=True, exist_ok=True)
     summary: dict[str, Any] = {}
-    from dualrotor_gym.plots_response import plot_waterfalls
+    from dualrotor_gym.plots.response import plot_waterfalls
 
     for key in args.cases:
         case = CASES[key]

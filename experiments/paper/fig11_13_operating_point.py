@@ -21,12 +21,12 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import CASES, OUT, seal, system, unbalance
 
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.analysis.spectra import Peak, amplitude_spectrum, tone_amplitude
 from dualrotor_gym.analysis.summary import reference_frequencies, support_summary
-from dualrotor_gym.model.excitation import ConstantSpeed
-from dualrotor_gym.model.integrate import simulate
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.reduction import reduce_model
+from dualrotor_gym.dynamics.excitation import ConstantSpeed
+from dualrotor_gym.dynamics.integrate import simulate
+from dualrotor_gym.dynamics.reduction import reduce_model
 
 
 def main() -> None:
@@ -64,7 +64,7 @@ def main() -> None:
             print(f"  {s}: peak {d['peak_m']:.3e} m rms {d['rms_m']:.3e} m {d['whirl']}; "
                   f"1x LP {d['fL_m']:.2e} m, 1x HP {d['fH_m']:.2e} m; peaks: {tops}")
         if not args.no_figures:
-            from dualrotor_gym.plots_response import plot_orbit, plot_spectrum, plot_time
+            from dualrotor_gym.plots.response import plot_orbit, plot_spectrum, plot_time
 
             for s in ("2#", "3#"):
                 tag = f"fig{fig}_{s.rstrip('#')}"

@@ -15,11 +15,11 @@ import dataclasses
 
 import numpy as np
 
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.seal import SealParams
-from dualrotor_gym.model.spec import load_spec
-from dualrotor_gym.model.stability import seal_modes
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.analysis.stability import seal_modes
+from dualrotor_gym.dynamics.seal import SealParams
+from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.fe.spec import load_spec
 
 CASES = ((5e7, 0.3), (2e7, 0.5), (2e7, 0.3))  # (k_s N/m, mu); N0 = 50 N
 

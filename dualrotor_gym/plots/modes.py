@@ -1,4 +1,4 @@
-"""Matplotlib figures (matplotlib is imported lazily: install the ``plot`` extra).
+"""Figures of the FE model and its modes (matplotlib is imported lazily).
 
 - :func:`plot_campbell`: Campbell diagram with 1x LP / 1x HP lines and critical speeds
   (the paper's Fig. 6, both rotors in one picture).
@@ -8,30 +8,20 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dualrotor_gym.model.assembly import N_DOF_NODE, RotorSystem
-from dualrotor_gym.model.campbell import CampbellResult
-from dualrotor_gym.model.modal import ModalResult, rad_s_to_rpm
+from dualrotor_gym.analysis.campbell import CampbellResult
+from dualrotor_gym.analysis.modal import ModalResult, rad_s_to_rpm
+from dualrotor_gym.fe.assembly import N_DOF_NODE, RotorSystem
+from dualrotor_gym.plots._mpl import pyplot as _plt
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 ROTOR_COLORS = {"LP": "tab:blue", "HP": "tab:red", "coupled": "tab:purple"}
-
-
-def _plt() -> Any:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-    except ImportError as exc:  # pragma: no cover - depends on the install
-        raise ImportError("plotting needs matplotlib: pip install 'dualrotor-gym[plot]'") from exc
-    return plt
 
 
 def plot_campbell(c: CampbellResult, ax: Axes | None = None,

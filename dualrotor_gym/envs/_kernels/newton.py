@@ -1,10 +1,10 @@
 """Newton on the 8 seal DOFs for the environment kernels: a chord iteration with its cache.
 
 Private; :func:`seal_newton` is the Newton part of a substep of
-:func:`dualrotor_gym.model._env_kernels.env_substeps` (constant speeds, through
-``seal_substep``), of :func:`dualrotor_gym.model._env_vector_kernels.env_step_batch` (the
+:func:`dualrotor_gym.envs._kernels.step.env_substeps` (constant speeds, through
+``seal_substep``), of :func:`dualrotor_gym.envs._kernels.vector.env_step_batch` (the
 batched kernel, which forms the seal rows in its matrix product) and of
-:func:`dualrotor_gym.model._env_speed_kernels.speed_env_step`. With the step equation
+:func:`dualrotor_gym.envs._kernels.speed.speed_env_step`. With the step equation
 written as in ``_env_kernels`` (``q = q_lin + Z g``), it solves
 ``y = Ts q_lin + TsZ F(y, c1 y + Ts beta)`` for the seal DOFs ``y`` from the load
 extrapolated from the two previous substeps, then writes the new state and checks it.
@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from dualrotor_gym.model._integrate_kernels import (
+from dualrotor_gym.kernels.newmark import (
     DIVERGED,
     NO_CONVERGENCE,
     NON_FINITE,
@@ -40,7 +40,7 @@ from dualrotor_gym.model._integrate_kernels import (
     lu_small,
     lu_solve_small,
 )
-from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
+from dualrotor_gym.kernels.seal import seal_jacobian_kernel, seal_load_kernel
 
 __all__ = ["JAC_FRESH", "JAC_KEPT", "JAC_NONE", "KEPT_ITERATIONS", "RATE_SUBSTEPS",
            "contact_state", "jacobian_cache", "seal_newton", "seal_workspace"]

@@ -1,4 +1,4 @@
-"""Numba kernels of the inter-shaft graphite seal (private; see :mod:`dualrotor_gym.model.seal`).
+"""Numba kernels of the inter-shaft graphite seal (private; see :mod:`dualrotor_gym.dynamics.seal`).
 
 Every function here is ``@njit(cache=True)``, takes float64 arrays and scalars, and writes its
 results into preallocated output arrays. Nothing here validates input: the public wrappers in

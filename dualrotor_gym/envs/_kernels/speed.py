@@ -3,7 +3,7 @@
 Private; :class:`dualrotor_gym.envs.speed_env.SpeedPlant` calls :func:`speed_env_step` once
 per control step. Within the step the speeds ramp linearly at the given rates ``wd``
 (rad/s^2), and every substep solves the same equation as the Python loop of
-:func:`dualrotor_gym.model.integrate.simulate` (its readable twin) at the substep's end::
+:func:`dualrotor_gym.dynamics.integrate.simulate` (its readable twin) at the substep's end::
 
     M q'' + (C + wL G_LP + wH G_HP) q' + (K + wL' G_LP + wH' G_HP) q = F_unb + F_seal + F_act
 
@@ -14,11 +14,11 @@ Each substep forms the effective matrix ``J = 4/h^2 M + 2/h D + K_eff`` at its o
 (end of the substep), solves ``J [q_lin, Z] = [M alpha - D beta + F_unb + F_act, Ts']`` by
 one LU factorisation (LAPACK ``gesv``; 9 right-hand sides) and hands the rest of the
 substep (Newton on the 8 seal DOFs, the state update, the divergence check) to the
-constant-speed kernel's :func:`~dualrotor_gym.model._env_kernels.seal_substep` (with a
+constant-speed kernel's :func:`~dualrotor_gym.envs._kernels.step.seal_substep` (with a
 Jacobian cache of its own for the step: evaluated in the first substep, kept by the chord
 iteration over the others while it serves, as the speeds change little); the order
 tracker and the reward statistics follow the last substep
-(:func:`~dualrotor_gym.model._env_kernels.step_stats`), as in ``env_step``. It uses
+(:func:`~dualrotor_gym.envs._kernels.step.step_stats`), as in ``env_step``. It uses
 
 - the end speeds of the substep (gyroscopic damping, unbalance, seal sliding speeds);
 - the unbalance written as one rotating force of magnitude ``u sqrt(w^4 + w'^2)`` lagging
@@ -42,7 +42,8 @@ import math
 import numpy as np
 from numba import njit
 
-from dualrotor_gym.model._env_kernels import (
+from dualrotor_gym.envs._kernels.newton import jacobian_cache, seal_workspace
+from dualrotor_gym.envs._kernels.step import (
     BETA,
     GAMMA,
     OK,
@@ -53,7 +54,6 @@ from dualrotor_gym.model._env_kernels import (
     step_stats,
     substep_forces,
 )
-from dualrotor_gym.model._env_newton_kernels import jacobian_cache, seal_workspace
 
 __all__ = ["speed_env_step"]
 
@@ -84,7 +84,7 @@ def speed_env_step(
         LP and HP speeds now (rad/s), updated in place (must stay nonzero).
     wd : (2,)
         Their rates over the step (rad/s^2).
-    The remaining arguments are those of :func:`~dualrotor_gym.model._env_kernels.env_step`
+    The remaining arguments are those of :func:`~dualrotor_gym.envs._kernels.step.env_step`
     (state, unbalance, actuators, seal, Newton, sensors, tracker, ``stats``, ``info``).
     """
     n = q.shape[0]

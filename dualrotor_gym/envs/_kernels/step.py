@@ -50,14 +50,14 @@ import math
 import numpy as np
 from numba import njit
 
-from dualrotor_gym.model._env_newton_kernels import (
+from dualrotor_gym.envs._kernels.newton import (
     _add_cols,
     _gemv,
     contact_state,
     seal_newton,
     seal_workspace,
 )
-from dualrotor_gym.model._integrate_kernels import (
+from dualrotor_gym.kernels.newmark import (
     BETA,
     DIVERGED,
     GAMMA,

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
-from dualrotor_gym.model._seal_kernels import seal_jacobian_kernel, seal_load_kernel
+from dualrotor_gym.kernels.seal import seal_jacobian_kernel, seal_load_kernel
 
 # status codes returned by newmark_constant_speed
 OK = 0

@@ -40,7 +40,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from dualrotor_gym.model._env_kernels import (
+from dualrotor_gym.envs._kernels.newton import _gemv, seal_newton, seal_workspace
+from dualrotor_gym.envs._kernels.step import (
     BETA,
     GAMMA,
     OK,
@@ -48,7 +49,6 @@ from dualrotor_gym.model._env_kernels import (
     step_stats,
     substep_forces,
 )
-from dualrotor_gym.model._env_newton_kernels import _gemv, seal_newton, seal_workspace
 
 __all__ = ["CHUNK", "env_step_batch", "env_step_batch_parallel", "linear_operator"]
 

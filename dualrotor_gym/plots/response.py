@@ -22,10 +22,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dualrotor_gym.analysis.spectra import Peak, orbit_whirl
+from dualrotor_gym.analysis.stability import StabilityMap
+from dualrotor_gym.dynamics.results import SimulationResult
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.results import SimulationResult
-from dualrotor_gym.model.stability import StabilityMap
-from dualrotor_gym.plots import _plt
+from dualrotor_gym.plots._mpl import pyplot as _plt
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -1,0 +1,551 @@
+"""Rotor description files (TOML, SI units) -> validated, frozen parameter objects.
+
+A rotor file describes one or two rotors (named ``"LP"`` and, optionally, ``"HP"``) as
+chains of beam elements with rigid disks, the bearings that hold them (to ground, or
+between the two rotors), the operating point and the optional Rayleigh damping. See
+``dualrotor_gym/data/default_engine.toml`` for a complete, commented example, and
+:func:`load_spec` for the vocabulary.
+
+Every value is checked when the file is read; an invalid one raises
+:class:`~dualrotor_gym.errors.SpecError` whose message names the field as a path
+(``rotors[0].elements[3].od``) and states the allowed range. Unknown keys are errors too,
+so a typo never passes silently.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from dualrotor_gym.errors import SpecError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised only on Python 3.10
+    import tomli as tomllib
+
+ROTOR_NAMES = ("LP", "HP")
+DAMPING_SCOPES = ("global", "shaft")
+DEFAULT_MODEL = "default_engine.toml"
+# seal contact radius (m) where the [seal] table gives none: the LP shaft's outer radius at
+# the default model's seal
+DEFAULT_SEAL_RADIUS = 0.04
+
+
+# ----------------------------------------------------------------------------- helpers
+def _number(where: str, value: Any, *, lo: float | None = None, lo_open: bool = False,
+            hi: float | None = None, hi_open: bool = False) -> float:
+    """Coerce ``value`` to a finite float inside [lo, hi] (open ends if asked)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SpecError(f"{where} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise SpecError(f"{where} must be finite, got {value!r}")
+    if lo is not None and (v < lo or (lo_open and v == lo)):
+        raise SpecError(f"{where} must be {'>' if lo_open else '>='} {lo:g}, got {v:g}")
+    if hi is not None and (v > hi or (hi_open and v == hi)):
+        raise SpecError(f"{where} must be {'<' if hi_open else '<='} {hi:g}, got {v:g}")
+    return v
+
+
+def _integer(where: str, value: Any, *, lo: int = 0) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise SpecError(f"{where} must be an integer, got {value!r}")
+    if value < lo:
+        raise SpecError(f"{where} must be >= {lo}, got {value}")
+    return int(value)
+
+
+def _string(where: str, value: Any) -> str:
+    if not isinstance(value, str) or not value:
+        raise SpecError(f"{where} must be a non-empty string, got {value!r}")
+    return value
+
+
+def _table(where: str, value: Any, allowed: set[str], required: set[str]) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise SpecError(f"{where} must be a table, got {type(value).__name__}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise SpecError(
+            f"{where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})"
+        )
+    missing = sorted(required - set(value))
+    if missing:
+        raise SpecError(f"{where}: missing required key {missing[0]!r}")
+    return value
+
+
+# ----------------------------------------------------------------------------- records
+@dataclass(frozen=True)
+class Material:
+    """Isotropic elastic material.
+
+    Attributes
+    ----------
+    name : str
+    E : float
+        Young's modulus, Pa.
+    G : float
+        Shear modulus, Pa.
+    rho : float
+        Density, kg/m^3.
+    """
+
+    name: str
+    E: float
+    G: float
+    rho: float
+
+    @property
+    def poisson(self) -> float:
+        """Poisson's ratio ``E / (2 G) - 1`` (dimensionless)."""
+        return self.E / (2.0 * self.G) - 1.0
+
+    def __post_init__(self) -> None:
+        w = f"materials.{self.name}"
+        _number(f"{w}.E", self.E, lo=0.0, lo_open=True)
+        _number(f"{w}.G", self.G, lo=0.0, lo_open=True)
+        _number(f"{w}.rho", self.rho, lo=0.0, lo_open=True)
+        if not -1.0 < self.poisson <= 0.5:
+            raise SpecError(
+                f"{w}: Poisson's ratio E/(2G)-1 = {self.poisson:.4g} must lie in (-1, 0.5]"
+            )
+
+
+@dataclass(frozen=True)
+class BeamSpec:
+    """A hollow circular beam element, possibly conical (tapered).
+
+    Attributes
+    ----------
+    L : float
+        Length, m.
+    od, id : float
+        Outer and inner diameters at the left node, m.
+    od_right, id_right : float
+        Outer and inner diameters at the right node, m (equal to the left ones for a
+        uniform element).
+    material : Material
+    """
+
+    L: float
+    od: float
+    id: float
+    od_right: float
+    id_right: float
+    material: Material
+
+    @property
+    def tapered(self) -> bool:
+        return self.od != self.od_right or self.id != self.id_right
+
+
+@dataclass(frozen=True)
+class DiskSpec:
+    """A rigid disk (mass element) at a node of its rotor.
+
+    Attributes
+    ----------
+    node : int
+        Local node index on the rotor.
+    m : float
+        Mass, kg.
+    Id : float
+        Diametral moment of inertia, kg m^2.
+    Ip : float
+        Polar moment of inertia, kg m^2.
+    name : str
+        Optional label ("fan", "HPT1", ...).
+    """
+
+    node: int
+    m: float
+    Id: float
+    Ip: float
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class RotorSpec:
+    """One rotor: a chain of beam elements (element i joins local nodes i and i+1).
+
+    Attributes
+    ----------
+    name : str
+        ``"LP"`` or ``"HP"``.
+    z0 : float
+        Axial position of local node 0, m.
+    elements : tuple of BeamSpec
+    disks : tuple of DiskSpec
+    """
+
+    name: str
+    z0: float
+    elements: tuple[BeamSpec, ...]
+    disks: tuple[DiskSpec, ...]
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.elements) + 1
+
+    @property
+    def node_z(self) -> tuple[float, ...]:
+        """Axial positions of the rotor's nodes, m."""
+        z = [self.z0]
+        for e in self.elements:
+            z.append(z[-1] + e.L)
+        return tuple(z)
+
+
+@dataclass(frozen=True)
+class BearingSpec:
+    """A linear bearing (spring-damper on x, y) to ground or between two rotors.
+
+    Forces on the node are ``-K [x, y]^T - C [x', y']^T``; with ``link_rotor`` set, ``x, y``
+    are the motion of (rotor, node) relative to (link_rotor, link_node), and the opposite
+    force acts on the linked node.
+
+    Attributes
+    ----------
+    name : str
+    rotor : str
+    node : int
+    kxx, kxy, kyx, kyy : float
+        Stiffness coefficients, N/m (``kxy`` couples force x to displacement y).
+    cxx, cxy, cyx, cyy : float
+        Damping coefficients, N s/m.
+    link_rotor : str or None
+    link_node : int or None
+    """
+
+    name: str
+    rotor: str
+    node: int
+    kxx: float
+    kyy: float
+    kxy: float = 0.0
+    kyx: float = 0.0
+    cxx: float = 0.0
+    cyy: float = 0.0
+    cxy: float = 0.0
+    cyx: float = 0.0
+    link_rotor: str | None = None
+    link_node: int | None = None
+
+
+@dataclass(frozen=True)
+class SealLocation:
+    """The inter-shaft seal: its node pair (local node indices) and optional defaults.
+
+    Attributes
+    ----------
+    lp_node, hp_node : int
+        Seal nodes on the LP and HP rotors.
+    r_s : float or None
+        Contact radius, m (None: users fall back to :data:`DEFAULT_SEAL_RADIUS`).
+    k_s : float or None
+        Total axial stiffness of the spring element, N/m (the paper's k_s).
+    N0 : float or None
+        Preload, N.
+    mu : float or None
+        Friction coefficient.
+    """
+
+    lp_node: int
+    hp_node: int
+    r_s: float | None = None
+    k_s: float | None = None
+    N0: float | None = None
+    mu: float | None = None
+
+
+@dataclass(frozen=True)
+class RotorSystemSpec:
+    """A complete rotor description.
+
+    Attributes
+    ----------
+    name : str
+    lp_rpm, hp_rpm : float
+        Operating point, rev/min (user-facing unit; the model works in rad/s).
+    alpha : float
+        Rayleigh mass coefficient, 1/s.
+    beta : float
+        Rayleigh stiffness coefficient, s.
+    damping_scope : str
+        ``"global"``: C = alpha*M + beta*K over the whole assembled system (the paper);
+        ``"shaft"``: applied to shaft elements only (as ROSS does).
+    rotors : tuple of RotorSpec
+    bearings : tuple of BearingSpec
+    seal : SealLocation or None
+    materials : dict of str to Material
+    """
+
+    name: str
+    lp_rpm: float
+    hp_rpm: float
+    alpha: float
+    beta: float
+    damping_scope: str
+    rotors: tuple[RotorSpec, ...]
+    bearings: tuple[BearingSpec, ...]
+    seal: SealLocation | None
+    materials: Mapping[str, Material]
+
+    def rotor(self, name: str) -> RotorSpec:
+        for r in self.rotors:
+            if r.name == name:
+                return r
+        raise SpecError(f"no rotor named {name!r} (have: {[r.name for r in self.rotors]})")
+
+    @property
+    def speed_ratio(self) -> float:
+        """Operating HP/LP speed ratio (1 for a single rotor or zero LP speed)."""
+        return self.hp_rpm / self.lp_rpm if self.lp_rpm else 1.0
+
+
+# ----------------------------------------------------------------------------- parsing
+def _parse_material(name: str, raw: Any) -> Material:
+    w = f"materials.{name}"
+    t = _table(w, raw, {"E", "G", "poisson", "rho"}, {"E", "rho"})
+    if ("G" in t) == ("poisson" in t):
+        raise SpecError(f"{w}: give exactly one of 'G' (Pa) or 'poisson'")
+    # ranges are checked once, by Material itself; here only what the conversion needs
+    E = _number(f"{w}.E", t["E"], lo=0.0, lo_open=True)
+    if "G" in t:
+        G = _number(f"{w}.G", t["G"])
+    else:
+        nu = _number(f"{w}.poisson", t["poisson"], lo=-1.0, lo_open=True, hi=0.5)
+        G = E / (2.0 * (1.0 + nu))
+    return Material(name=name, E=E, G=G, rho=_number(f"{w}.rho", t["rho"]))
+
+
+def _parse_element(w: str, raw: Any, materials: Mapping[str, Material]) -> BeamSpec:
+    t = _table(w, raw, {"L", "od", "id", "od_right", "id_right", "material", "name"},
+               {"L", "od", "material"})
+    L = _number(f"{w}.L", t["L"], lo=0.0, lo_open=True)
+    od = _number(f"{w}.od", t["od"], lo=0.0, lo_open=True)
+    id_ = _number(f"{w}.id", t.get("id", 0.0), lo=0.0)
+    od_r = _number(f"{w}.od_right", t.get("od_right", od), lo=0.0, lo_open=True)
+    id_r = _number(f"{w}.id_right", t.get("id_right", id_), lo=0.0)
+    if id_ >= od:
+        raise SpecError(f"{w}.id must be < od = {od:g} m, got {id_:g}")
+    if id_r >= od_r:
+        raise SpecError(f"{w}.id_right must be < od_right = {od_r:g} m, got {id_r:g}")
+    mat = _string(f"{w}.material", t["material"])
+    if mat not in materials:
+        raise SpecError(f"{w}.material: unknown material {mat!r} "
+                        f"(defined: {', '.join(sorted(materials)) or 'none'})")
+    return BeamSpec(L=L, od=od, id=id_, od_right=od_r, id_right=id_r, material=materials[mat])
+
+
+def _parse_rotor(w: str, raw: Any, materials: Mapping[str, Material]) -> RotorSpec:
+    t = _table(w, raw, {"name", "z0", "elements", "disks"}, {"name", "elements"})
+    name = _string(f"{w}.name", t["name"])
+    if name not in ROTOR_NAMES:
+        raise SpecError(f"{w}.name must be one of {ROTOR_NAMES}, got {name!r}")
+    z0 = _number(f"{w}.z0", t.get("z0", 0.0))
+    els = t["elements"]
+    if not isinstance(els, list) or not els:
+        raise SpecError(f"{w}.elements must be a non-empty array of element tables")
+    elements = tuple(_parse_element(f"{w}.elements[{i}]", e, materials)
+                     for i, e in enumerate(els))
+    n_nodes = len(elements) + 1
+    disks = []
+    raw_disks = t.get("disks", [])
+    if not isinstance(raw_disks, list):
+        raise SpecError(f"{w}.disks must be an array of disk tables")
+    for i, d in enumerate(raw_disks):
+        dw = f"{w}.disks[{i}]"
+        dt = _table(dw, d, {"node", "m", "Id", "Ip", "name"}, {"node", "m"})
+        node = _integer(f"{dw}.node", dt["node"])
+        if node >= n_nodes:
+            raise SpecError(f"{dw}.node must be in [0, {n_nodes - 1}] "
+                            f"(rotor {name} has {n_nodes} nodes), got {node}")
+        disks.append(DiskSpec(
+            node=node,
+            m=_number(f"{dw}.m", dt["m"], lo=0.0),
+            Id=_number(f"{dw}.Id", dt.get("Id", 0.0), lo=0.0),
+            Ip=_number(f"{dw}.Ip", dt.get("Ip", 0.0), lo=0.0),
+            name=str(dt.get("name", "")),
+        ))
+    return RotorSpec(name=name, z0=z0, elements=elements, disks=tuple(disks))
+
+
+_BEARING_COEFFS = ("kxx", "kyy", "kxy", "kyx", "cxx", "cyy", "cxy", "cyx")
+
+
+def _check_node(where: str, rotors: Mapping[str, RotorSpec], rotor_key: str, rotor: Any,
+                node_key: str, node: Any) -> tuple[str, int]:
+    rname = _string(f"{where}.{rotor_key}", rotor)
+    if rname not in rotors:
+        raise SpecError(f"{where}.{rotor_key}: no rotor named {rname!r} "
+                        f"(have: {', '.join(rotors)})")
+    n = _integer(f"{where}.{node_key}", node)
+    if n >= rotors[rname].n_nodes:
+        raise SpecError(f"{where}.{node_key} must be in [0, {rotors[rname].n_nodes - 1}] "
+                        f"(rotor {rname} has {rotors[rname].n_nodes} nodes), got {n}")
+    return rname, n
+
+
+def _parse_bearing(w: str, raw: Any, rotors: Mapping[str, RotorSpec]) -> BearingSpec:
+    t = _table(w, raw, {"name", "rotor", "node", "link_rotor", "link_node", *_BEARING_COEFFS},
+               {"name", "rotor", "node", "kxx", "kyy"})
+    name = _string(f"{w}.name", t["name"])
+    rotor, node = _check_node(w, rotors, "rotor", t["rotor"], "node", t["node"])
+    c = {k: _number(f"{w}.{k}", t.get(k, 0.0)) for k in _BEARING_COEFFS}
+    for k in ("kxx", "kyy", "cxx", "cyy"):
+        if c[k] < 0:
+            raise SpecError(f"{w}.{k} must be >= 0, got {c[k]:g}")
+    link_rotor = link_node = None
+    if ("link_rotor" in t) != ("link_node" in t):
+        raise SpecError(f"{w}: give both 'link_rotor' and 'link_node' for an inter-shaft "
+                        "bearing, or neither")
+    if "link_rotor" in t:
+        link_rotor, link_node = _check_node(w, rotors, "link_rotor", t["link_rotor"],
+                                            "link_node", t["link_node"])
+        if link_rotor == rotor:
+            raise SpecError(f"{w}.link_rotor must differ from rotor {rotor!r}")
+    return BearingSpec(name=name, rotor=rotor, node=node, link_rotor=link_rotor,
+                       link_node=link_node, **c)
+
+
+def spec_from_dict(data: Mapping[str, Any]) -> RotorSystemSpec:
+    """Validate a parsed rotor description (the TOML document as a dict).
+
+    Raises
+    ------
+    SpecError
+        Naming the first invalid field and its allowed range.
+    """
+    t = _table("", data, {"name", "operating", "damping", "materials", "rotors", "bearings",
+                          "seal"}, {"name", "materials", "rotors"})
+    name = _string("name", t["name"])
+    op = _table("operating", t.get("operating", {}), {"lp_rpm", "hp_rpm"}, set())
+    lp_rpm = _number("operating.lp_rpm", op.get("lp_rpm", 0.0), lo=0.0)
+    hp_rpm = _number("operating.hp_rpm", op.get("hp_rpm", 0.0), lo=0.0)
+    dm = _table("damping", t.get("damping", {}), {"alpha", "beta", "scope"}, set())
+    alpha = _number("damping.alpha", dm.get("alpha", 0.0), lo=0.0)
+    beta = _number("damping.beta", dm.get("beta", 0.0), lo=0.0)
+    scope = dm.get("scope", "global")
+    if scope not in DAMPING_SCOPES:
+        raise SpecError(f"damping.scope must be one of {DAMPING_SCOPES}, got {scope!r}")
+
+    raw_mats = t["materials"]
+    if not isinstance(raw_mats, Mapping) or not raw_mats:
+        raise SpecError("materials must be a table of named materials, e.g. [materials.steel]")
+    materials = {k: _parse_material(k, v) for k, v in raw_mats.items()}
+
+    raw_rotors = t["rotors"]
+    if not isinstance(raw_rotors, list) or not 1 <= len(raw_rotors) <= 2:
+        raise SpecError("rotors must be an array of 1 or 2 [[rotors]] tables")
+    rotors = [_parse_rotor(f"rotors[{i}]", r, materials) for i, r in enumerate(raw_rotors)]
+    names = [r.name for r in rotors]
+    if len(set(names)) != len(names):
+        raise SpecError(f"rotors: names must be unique, got {names}")
+    if "LP" not in names:
+        raise SpecError(f"rotors: one rotor must be named 'LP', got {names}")
+    by_name = {r.name: r for r in rotors}
+
+    raw_b = t.get("bearings", [])
+    if not isinstance(raw_b, list):
+        raise SpecError("bearings must be an array of [[bearings]] tables")
+    bearings = tuple(_parse_bearing(f"bearings[{i}]", b, by_name) for i, b in enumerate(raw_b))
+    bnames = [b.name for b in bearings]
+    if len(set(bnames)) != len(bnames):
+        raise SpecError(f"bearings: names must be unique, got {bnames}")
+
+    seal = None
+    if "seal" in t:
+        st = _table("seal", t["seal"], {"lp_node", "hp_node", "r_s", "k_s", "N0", "mu"},
+                    {"lp_node", "hp_node"})
+        if "HP" not in by_name:
+            raise SpecError("seal: needs both an LP and an HP rotor")
+        _, lpn = _check_node("seal", by_name, "lp_rotor", "LP", "lp_node", st["lp_node"])
+        _, hpn = _check_node("seal", by_name, "hp_rotor", "HP", "hp_node", st["hp_node"])
+        opt: dict[str, float | None] = {}
+        for key, lo, lo_open in (("r_s", 0.0, True), ("k_s", 0.0, True), ("N0", 0.0, False),
+                                 ("mu", 0.0, False)):
+            opt[key] = (_number(f"seal.{key}", st[key], lo=lo, lo_open=lo_open)
+                        if key in st else None)
+        seal = SealLocation(lp_node=lpn, hp_node=hpn, **opt)
+    return RotorSystemSpec(name=name, lp_rpm=lp_rpm, hp_rpm=hp_rpm, alpha=alpha, beta=beta,
+                           damping_scope=scope, rotors=tuple(rotors), bearings=bearings,
+                           seal=seal, materials=materials)
+
+
+def load_spec(path: str | Path | None = None) -> RotorSystemSpec:
+    """Read and validate a rotor description file.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A TOML file. ``None`` loads the shipped default engine model.
+
+    Returns
+    -------
+    RotorSystemSpec
+
+    Raises
+    ------
+    SpecError
+        If the file is not valid TOML or a value is invalid (the message names the field).
+    FileNotFoundError
+        If ``path`` does not exist.
+    """
+    if path is None:
+        text = resources.files("dualrotor_gym.data").joinpath(DEFAULT_MODEL).read_text("utf-8")
+        source = f"<package>/{DEFAULT_MODEL}"
+    else:
+        p = Path(path)
+        text = p.read_text(encoding="utf-8")
+        source = str(p)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{source}: not valid TOML: {exc}") from exc
+    try:
+        return spec_from_dict(data)
+    except SpecError as exc:
+        raise SpecError(f"{source}: {exc}") from exc
+
+
+def refine(spec: RotorSystemSpec, factor: int) -> RotorSystemSpec:
+    """The same rotor system with every beam element split into ``factor`` equal parts.
+
+    Conical elements are split along their linear diameter variation; disks, bearings and
+    the seal move to the corresponding nodes (local node ``i`` becomes ``i * factor``).
+    Used for mesh-convergence checks of a rotor file.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
+        raise SpecError(f"factor must be an integer >= 1, got {factor!r}")
+    rotors = []
+    for r in spec.rotors:
+        els = []
+        for e in r.elements:
+            for k in range(factor):
+                a, b = k / factor, (k + 1) / factor
+                els.append(BeamSpec(
+                    L=e.L / factor, od=e.od + (e.od_right - e.od) * a,
+                    id=e.id + (e.id_right - e.id) * a, od_right=e.od + (e.od_right - e.od) * b,
+                    id_right=e.id + (e.id_right - e.id) * b, material=e.material))
+        disks = tuple(DiskSpec(node=d.node * factor, m=d.m, Id=d.Id, Ip=d.Ip, name=d.name)
+                      for d in r.disks)
+        rotors.append(RotorSpec(name=r.name, z0=r.z0, elements=tuple(els), disks=disks))
+    bearings = tuple(
+        BearingSpec(**{**b.__dict__, "node": b.node * factor,
+                       "link_node": None if b.link_node is None else b.link_node * factor})
+        for b in spec.bearings)
+    seal = None if spec.seal is None else dataclasses.replace(
+        spec.seal, lp_node=spec.seal.lp_node * factor, hp_node=spec.seal.hp_node * factor)
+    return RotorSystemSpec(name=spec.name, lp_rpm=spec.lp_rpm, hp_rpm=spec.hp_rpm,
+                           alpha=spec.alpha, beta=spec.beta, damping_scope=spec.damping_scope,
+                           rotors=tuple(rotors), bearings=bearings, seal=seal,
+                           materials=spec.materials)
