@@ -10,306 +10,38 @@ Every value is checked when the file is read; an invalid one raises
 :class:`~dualrotor_gym.errors.SpecError` whose message names the field as a path
 (``rotors[0].elements[3].od``) and states the allowed range. Unknown keys are errors too,
 so a typo never passes silently.
+
+The records themselves live in :mod:`dualrotor_gym.fe.spec_types` (re-exported here), the
+value checks in ``fe/_checks.py``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from dualrotor_gym.errors import SpecError
+from dualrotor_gym.fe._checks import _integer, _number, _string, _table
+from dualrotor_gym.fe.spec_types import DAMPING_SCOPES as DAMPING_SCOPES
+from dualrotor_gym.fe.spec_types import DEFAULT_MODEL as DEFAULT_MODEL
+from dualrotor_gym.fe.spec_types import DEFAULT_SEAL_RADIUS as DEFAULT_SEAL_RADIUS
+from dualrotor_gym.fe.spec_types import ROTOR_NAMES as ROTOR_NAMES
+from dualrotor_gym.fe.spec_types import BeamSpec as BeamSpec
+from dualrotor_gym.fe.spec_types import BearingSpec as BearingSpec
+from dualrotor_gym.fe.spec_types import DiskSpec as DiskSpec
+from dualrotor_gym.fe.spec_types import Material as Material
+from dualrotor_gym.fe.spec_types import RotorSpec as RotorSpec
+from dualrotor_gym.fe.spec_types import RotorSystemSpec as RotorSystemSpec
+from dualrotor_gym.fe.spec_types import SealLocation as SealLocation
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - exercised only on Python 3.10
     import tomli as tomllib
-
-ROTOR_NAMES = ("LP", "HP")
-DAMPING_SCOPES = ("global", "shaft")
-DEFAULT_MODEL = "default_engine.toml"
-# seal contact radius (m) where the [seal] table gives none: the LP shaft's outer radius at
-# the default model's seal
-DEFAULT_SEAL_RADIUS = 0.04
-
-
-# ----------------------------------------------------------------------------- helpers
-def _number(where: str, value: Any, *, lo: float | None = None, lo_open: bool = False,
-            hi: float | None = None, hi_open: bool = False) -> float:
-    """Coerce ``value`` to a finite float inside [lo, hi] (open ends if asked)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SpecError(f"{where} must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise SpecError(f"{where} must be finite, got {value!r}")
-    if lo is not None and (v < lo or (lo_open and v == lo)):
-        raise SpecError(f"{where} must be {'>' if lo_open else '>='} {lo:g}, got {v:g}")
-    if hi is not None and (v > hi or (hi_open and v == hi)):
-        raise SpecError(f"{where} must be {'<' if hi_open else '<='} {hi:g}, got {v:g}")
-    return v
-
-
-def _integer(where: str, value: Any, *, lo: int = 0) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise SpecError(f"{where} must be an integer, got {value!r}")
-    if value < lo:
-        raise SpecError(f"{where} must be >= {lo}, got {value}")
-    return int(value)
-
-
-def _string(where: str, value: Any) -> str:
-    if not isinstance(value, str) or not value:
-        raise SpecError(f"{where} must be a non-empty string, got {value!r}")
-    return value
-
-
-def _table(where: str, value: Any, allowed: set[str], required: set[str]) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise SpecError(f"{where} must be a table, got {type(value).__name__}")
-    unknown = sorted(set(value) - allowed)
-    if unknown:
-        raise SpecError(
-            f"{where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})"
-        )
-    missing = sorted(required - set(value))
-    if missing:
-        raise SpecError(f"{where}: missing required key {missing[0]!r}")
-    return value
-
-
-# ----------------------------------------------------------------------------- records
-@dataclass(frozen=True)
-class Material:
-    """Isotropic elastic material.
-
-    Attributes
-    ----------
-    name : str
-    E : float
-        Young's modulus, Pa.
-    G : float
-        Shear modulus, Pa.
-    rho : float
-        Density, kg/m^3.
-    """
-
-    name: str
-    E: float
-    G: float
-    rho: float
-
-    @property
-    def poisson(self) -> float:
-        """Poisson's ratio ``E / (2 G) - 1`` (dimensionless)."""
-        return self.E / (2.0 * self.G) - 1.0
-
-    def __post_init__(self) -> None:
-        w = f"materials.{self.name}"
-        _number(f"{w}.E", self.E, lo=0.0, lo_open=True)
-        _number(f"{w}.G", self.G, lo=0.0, lo_open=True)
-        _number(f"{w}.rho", self.rho, lo=0.0, lo_open=True)
-        if not -1.0 < self.poisson <= 0.5:
-            raise SpecError(
-                f"{w}: Poisson's ratio E/(2G)-1 = {self.poisson:.4g} must lie in (-1, 0.5]"
-            )
-
-
-@dataclass(frozen=True)
-class BeamSpec:
-    """A hollow circular beam element, possibly conical (tapered).
-
-    Attributes
-    ----------
-    L : float
-        Length, m.
-    od, id : float
-        Outer and inner diameters at the left node, m.
-    od_right, id_right : float
-        Outer and inner diameters at the right node, m (equal to the left ones for a
-        uniform element).
-    material : Material
-    """
-
-    L: float
-    od: float
-    id: float
-    od_right: float
-    id_right: float
-    material: Material
-
-    @property
-    def tapered(self) -> bool:
-        return self.od != self.od_right or self.id != self.id_right
-
-
-@dataclass(frozen=True)
-class DiskSpec:
-    """A rigid disk (mass element) at a node of its rotor.
-
-    Attributes
-    ----------
-    node : int
-        Local node index on the rotor.
-    m : float
-        Mass, kg.
-    Id : float
-        Diametral moment of inertia, kg m^2.
-    Ip : float
-        Polar moment of inertia, kg m^2.
-    name : str
-        Optional label ("fan", "HPT1", ...).
-    """
-
-    node: int
-    m: float
-    Id: float
-    Ip: float
-    name: str = ""
-
-
-@dataclass(frozen=True)
-class RotorSpec:
-    """One rotor: a chain of beam elements (element i joins local nodes i and i+1).
-
-    Attributes
-    ----------
-    name : str
-        ``"LP"`` or ``"HP"``.
-    z0 : float
-        Axial position of local node 0, m.
-    elements : tuple of BeamSpec
-    disks : tuple of DiskSpec
-    """
-
-    name: str
-    z0: float
-    elements: tuple[BeamSpec, ...]
-    disks: tuple[DiskSpec, ...]
-
-    @property
-    def n_nodes(self) -> int:
-        return len(self.elements) + 1
-
-    @property
-    def node_z(self) -> tuple[float, ...]:
-        """Axial positions of the rotor's nodes, m."""
-        z = [self.z0]
-        for e in self.elements:
-            z.append(z[-1] + e.L)
-        return tuple(z)
-
-
-@dataclass(frozen=True)
-class BearingSpec:
-    """A linear bearing (spring-damper on x, y) to ground or between two rotors.
-
-    Forces on the node are ``-K [x, y]^T - C [x', y']^T``; with ``link_rotor`` set, ``x, y``
-    are the motion of (rotor, node) relative to (link_rotor, link_node), and the opposite
-    force acts on the linked node.
-
-    Attributes
-    ----------
-    name : str
-    rotor : str
-    node : int
-    kxx, kxy, kyx, kyy : float
-        Stiffness coefficients, N/m (``kxy`` couples force x to displacement y).
-    cxx, cxy, cyx, cyy : float
-        Damping coefficients, N s/m.
-    link_rotor : str or None
-    link_node : int or None
-    """
-
-    name: str
-    rotor: str
-    node: int
-    kxx: float
-    kyy: float
-    kxy: float = 0.0
-    kyx: float = 0.0
-    cxx: float = 0.0
-    cyy: float = 0.0
-    cxy: float = 0.0
-    cyx: float = 0.0
-    link_rotor: str | None = None
-    link_node: int | None = None
-
-
-@dataclass(frozen=True)
-class SealLocation:
-    """The inter-shaft seal: its node pair (local node indices) and optional defaults.
-
-    Attributes
-    ----------
-    lp_node, hp_node : int
-        Seal nodes on the LP and HP rotors.
-    r_s : float or None
-        Contact radius, m (None: users fall back to :data:`DEFAULT_SEAL_RADIUS`).
-    k_s : float or None
-        Total axial stiffness of the spring element, N/m (the paper's k_s).
-    N0 : float or None
-        Preload, N.
-    mu : float or None
-        Friction coefficient.
-    """
-
-    lp_node: int
-    hp_node: int
-    r_s: float | None = None
-    k_s: float | None = None
-    N0: float | None = None
-    mu: float | None = None
-
-
-@dataclass(frozen=True)
-class RotorSystemSpec:
-    """A complete rotor description.
-
-    Attributes
-    ----------
-    name : str
-    lp_rpm, hp_rpm : float
-        Operating point, rev/min (user-facing unit; the model works in rad/s).
-    alpha : float
-        Rayleigh mass coefficient, 1/s.
-    beta : float
-        Rayleigh stiffness coefficient, s.
-    damping_scope : str
-        ``"global"``: C = alpha*M + beta*K over the whole assembled system (the paper);
-        ``"shaft"``: applied to shaft elements only (as ROSS does).
-    rotors : tuple of RotorSpec
-    bearings : tuple of BearingSpec
-    seal : SealLocation or None
-    materials : dict of str to Material
-    """
-
-    name: str
-    lp_rpm: float
-    hp_rpm: float
-    alpha: float
-    beta: float
-    damping_scope: str
-    rotors: tuple[RotorSpec, ...]
-    bearings: tuple[BearingSpec, ...]
-    seal: SealLocation | None
-    materials: Mapping[str, Material]
-
-    def rotor(self, name: str) -> RotorSpec:
-        for r in self.rotors:
-            if r.name == name:
-                return r
-        raise SpecError(f"no rotor named {name!r} (have: {[r.name for r in self.rotors]})")
-
-    @property
-    def speed_ratio(self) -> float:
-        """Operating HP/LP speed ratio (1 for a single rotor or zero LP speed)."""
-        return self.hp_rpm / self.lp_rpm if self.lp_rpm else 1.0
-
 
 # ----------------------------------------------------------------------------- parsing
 def _parse_material(name: str, raw: Any) -> Material:
