@@ -132,6 +132,11 @@ def _all_finite(x):
     return True
 
 
+# Long on purpose (issue 10): the time loop, the Newton iteration with the inline seal,
+# the stop checks and the recording share the state vectors and ~15 scratch arrays
+# allocated once before the loop; the small pieces (_phys, _add_phys_transpose, lu_small,
+# _all_finite, the seal kernels) are already helpers. Its readable twin is the Python loop in
+# dynamics/_newmark_python.py (tests/test_integrate.py compares them).
 @njit(cache=True)
 def newmark_constant_speed(
     M, K, D, J_inv, h, w_lp, w_hp,

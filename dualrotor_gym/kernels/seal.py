@@ -66,6 +66,11 @@ def contact_rule(m, R, phi, n_gauss, n_uniform):
     return 0, phi, 0.0, 0.0, n_uniform
 
 
+# Long on purpose (issue 10): one loop over the arc's quadrature nodes accumulates the 8
+# loads and, with want_jac, 128 derivative sums in scalar locals that LLVM keeps in
+# registers; split into per-term helpers, every node would pass or return ~30 scalars and
+# the summation order that makes the result bit-identical to tests/seal_reference.py (and
+# the env hashes) would be spread over several functions. The stages are marked inside.
 @njit(cache=True)
 def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
           f, dfdq, dfdqd, want_jac):

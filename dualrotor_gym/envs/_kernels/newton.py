@@ -105,6 +105,12 @@ def jacobian_cache():
     return np.zeros((2, 8, 8)), jpiv, np.ones(1)
 
 
+# Long on purpose (issue 10): Newton on the 8 seal DOFs with a kept (chord) Jacobian runs
+# once per substep in the env's hot loop; its cache bookkeeping (jac, jpiv, jrate), the
+# iteration and the fallback to a fresh Jacobian share locals, and the per-call cost is a
+# few hundred flops, so helper calls that numba does not inline would show in
+# experiments/bench_env.py. _newton_matrix, _add_cols, lu_small and _gemv are already
+# factored out.
 @njit(cache=True)
 def seal_newton(
     q_lin, alpha, beta, ZT, TsZ, c0, c1, w_lp, w_hp, q, v, a, g,

@@ -58,6 +58,11 @@ from dualrotor_gym.envs._kernels.step import (
 __all__ = ["speed_env_step"]
 
 
+# Long on purpose (issue 10): the substep loop of one control step at varying speed
+# (matrices re-formed per substep, then the seal Newton); the pieces share the state and
+# the per-substep matrices, and the numbers must stay bit-identical to the hashed
+# rollouts (experiments/layout_hash.py). linear_part, newmark_predictor and seal_substep
+# are already helpers.
 @njit(cache=True)
 def speed_env_step(
     M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, h, w, wd,

@@ -103,6 +103,10 @@ def _seal_rows(TsT, x1, x2, out1, out2):
     out2[4], out2[5], out2[6], out2[7] = b4, b5, b6, b7
 
 
+# Long on purpose (issue 10): the substep loop of the env's hot path, written as
+# matrix-vector products on precomputed operators; the pieces share the state vectors
+# and scratch arrays; the stages (linear_part, newmark_predictor, seal_substep,
+# substep_forces, step_outputs) are already helpers, what stays is their sequencing.
 @njit(cache=True)
 def env_substeps(
     JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp,
