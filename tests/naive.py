@@ -1,0 +1,83 @@
+"""Slow, readable NumPy twins of the small numba kernels (as stumpy keeps ``tests/naive.py``).
+
+Each twin states what its kernel computes in array notation, not how the kernel loops; the
+comparisons are in ``tests/test_kernel_twins.py``. The big kernels have their own twins:
+the seal (``tests/seal_reference.py``), the constant-speed Newmark engine (the Python loop
+``dualrotor_gym/dynamics/_newmark_python.py``), the env steps (``simulate`` itself, see
+``TWINS`` in ``tests/test_kernel_twins.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from seal_reference import compression, face_state
+
+from dualrotor_gym.kernels.newmark import BETA, GAMMA
+
+
+def phys(x: np.ndarray, rows: np.ndarray, idx: np.ndarray, use_rows: bool) -> np.ndarray:
+    """Physical DOFs of the state ``x``: ``rows @ x`` (reduced model) or ``x[idx]``."""
+    return rows @ x if use_rows else x[idx]
+
+
+def add_phys_transpose(f: np.ndarray, rows: np.ndarray, idx: np.ndarray, use_rows: bool,
+                       r: np.ndarray) -> np.ndarray:
+    """``r + rows' f`` (reduced) or ``r`` with ``f`` added at ``idx`` (repeats add up)."""
+    if use_rows:
+        return r + rows.T @ f
+    out = r.copy()
+    np.add.at(out, idx, f)
+    return out
+
+
+def contact_integral(m: float, R: float, phi: float, h: np.ndarray, n: int = 200_000
+                     ) -> float:
+    """``int_0^2pi max(0, m + R cos(a - phi)) h(a) da`` by the midpoint rule on ``n`` nodes
+    (``h`` given as a callable of the angle array): brute force over the whole circle."""
+    a = (np.arange(n) + 0.5) * (2.0 * np.pi / n)
+    return float(np.sum(np.maximum(0.0, m + R * np.cos(a - phi)) * h(a)) * 2.0 * np.pi / n)
+
+
+def contact_state(y: np.ndarray, z0: float, r_s: float, face_sign: np.ndarray,
+                  face_offset: np.ndarray, n_grid: int = 4096) -> int:
+    """Worst contact state over the faces (0 full, 1 partial, 2 lost), by sampling each
+    face's compression ``z0 + s*dz(a)`` (``seal_reference.compression``) around the ring."""
+    a = np.linspace(0.0, 2.0 * np.pi, n_grid, endpoint=False)
+    worst = 0
+    for s, d in zip(face_sign, face_offset, strict=True):
+        gap = z0 + s * compression(a, face_state(y, d), r_s)
+        state = 2 if np.all(gap <= 0.0) else (0 if np.all(gap >= 0.0) else 1)
+        worst = max(worst, state)
+    return worst
+
+
+def newmark_predictor(h: float, q: np.ndarray, v: np.ndarray, a: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """``alpha, beta`` with ``a' = c0 q' - alpha`` and ``v' = c1 q' + beta``: Newmark's
+    ``a' = c0 (q' - q - h v) - (1/(2 beta) - 1) a`` and ``v' = v + h((1-gamma) a + gamma a')``
+    written as affine functions of the new displacement ``q'``."""
+    c0 = 1.0 / (BETA * h * h)
+    alpha = c0 * (q + h * v) + (0.5 / BETA - 1.0) * a
+    beta = v + h * (1.0 - GAMMA) * a - h * GAMMA * alpha
+    return alpha, beta
+
+
+def track_orders(y: np.ndarray, theta: np.ndarray, z: np.ndarray, mu: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """One LMS step of the 1x LP / 1x HP order tracker with complex phasors ``Z_k``:
+    ``e = y - Re(sum_k Z_k e^{i theta_k})``, ``Z_k += mu e e^{-i theta_k}``; returns
+    ``(e, z')`` with ``z'`` in the kernel's ``(2, n, 2)`` (re, im) layout."""
+    Z = z[..., 0] + 1j * z[..., 1]  # (2, n)
+    rot = np.exp(1j * np.asarray(theta))[:, None]  # (2, 1)
+    e = y - np.real(np.sum(Z * rot, axis=0))
+    Z = Z + mu * e[None, :] * np.conj(rot)
+    return e, np.stack([Z.real, Z.imag], axis=-1)
+
+
+def step_stats(y: np.ndarray, res: np.ndarray, seal: np.ndarray, z0: float, r_s: float,
+               face_sign: np.ndarray, face_offset: np.ndarray) -> np.ndarray:
+    """``[mean res^2, mean y^2, max support orbit radius, contact state]`` of a step (the
+    channels come in (x, y) pairs per support)."""
+    pairs = y[: y.size // 2 * 2].reshape(-1, 2)
+    return np.array([np.mean(res**2), np.mean(y**2), np.max(np.hypot(pairs[:, 0], pairs[:, 1])),
+                     contact_state(seal, z0, r_s, face_sign, face_offset)])
