@@ -121,7 +121,7 @@ def test_newton_matrix_is_plain_sums_bit_for_bit() -> None:
 
 
 def test_batched_linear_operator_matches_the_single_env_products() -> None:
-    """``_env_vector_kernels.linear_operator``'s one matrix product gives the single-env
+    """``envs._kernels.vector.linear_operator``'s one matrix product gives the single-env
     kernel's ``q_lin`` (``linear_part``) and seal rows (``_seal_rows``) to round-off: the
     same sums in another order, ~1e-15 of the largest term (1e-13 leaves room)."""
     from dualrotor_gym.envs._kernels.vector import linear_operator

@@ -93,7 +93,7 @@ def test_partial_contact_equals_simulate() -> None:
 
 
 def test_newton_jacobian_is_kept_over_full_contact_and_renewed_when_it_must() -> None:
-    """The chord cache of _env_newton_kernels.seal_newton: a reset empties it; over full contact
+    """The chord cache of envs._kernels.newton.seal_newton: a reset empties it; over full contact
     (k_s 1e7, small state) the Jacobian of the first substep serves the whole run (its bits
     unchanged) and substeps stop after one iteration on its measured rate; over strongly
     nonlinear partial contact (the run of test_partial_contact_equals_simulate, which

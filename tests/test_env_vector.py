@@ -21,7 +21,7 @@ KW: dict[str, Any] = {"k_s": (1e7, 5e7), "mu": (0.2, 0.35), "sensor_noise": 1e-7
 N = 3
 # Tolerance vector vs sync: the same scheme, reset code and random streams, but the batched
 # kernel forms each substep's linear part as one matrix-matrix product per chunk of rotors
-# (_env_vector_kernels), the single env as matrix-vector products: the sums run in another
+# (envs._kernels.vector), the single env as matrix-vector products: the sums run in another
 # order, so the two differ by round-off (~1e-16 relative per substep), carried along by the
 # dynamics and the Newton iterations. After the float32 cast of the observation that is at
 # most one float32 ulp (1.2e-7 relative). Info arrays are compared relative to their own

@@ -1,6 +1,6 @@
 """The seal kernels' shortcut for one face at offset 0 gives bit for bit the general path.
 
-``_seal_kernels._seal_eval`` skips the offset transform ``T(d)`` when there is one face at
+``kernels.seal._seal_eval`` skips the offset transform ``T(d)`` when there is one face at
 ``d = 0`` (the default; the environments' case). The general path
 (``_seal_eval_faces``, through ``T = I``) adds exact zeros to every entry, which changes
 no value but turns ``-0.0`` into ``+0.0``; ``_face`` does the same to ``q, qd`` (the

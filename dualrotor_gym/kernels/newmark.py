@@ -3,7 +3,7 @@
 :func:`newmark_constant_speed` runs steps ``step0 + 1 .. step1`` of the average-acceleration
 Newmark scheme of ``integrate.py`` on a dense model (the full FE model or a reduced one) at
 constant rotor speeds, with the inter-shaft seal evaluated inline by the seal kernels of
-``_seal_kernels`` and Newton's method on the seal DOFs. It mirrors the Python loop of
+``kernels.seal`` and Newton's method on the seal DOFs. It mirrors the Python loop of
 ``integrate.simulate`` operation by operation where that is cheap (predictor, Newmark
 updates, residual ``f - M a - D v - K q``, convergence rule, checks and their order), and
 differs from it only in how the Newton system is solved: with the precomputed inverse
@@ -178,7 +178,7 @@ def newmark_constant_speed(
         Whether the seal acts; then ``seal_idx`` / ``seal_rows`` address its 8 DOFs,
         ``Z = J_inv @ Ts^T`` (n, 8) and ``TsZ = Ts @ Z`` (8, 8), with ``Ts`` the seal rows.
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform
-        Seal parameters, as for ``_seal_kernels.seal_jacobian_kernel``.
+        Seal parameters, as for ``kernels.seal.seal_jacobian_kernel``.
     tr_idx, tr_rows, divergence_limit
         Translational DOFs checked against ``divergence_limit`` (m).
     rub_on, rub_idx, rub_rows, rub_clearance

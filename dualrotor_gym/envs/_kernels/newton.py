@@ -5,7 +5,7 @@ Private; :func:`seal_newton` is the Newton part of a substep of
 ``seal_substep``), of :func:`dualrotor_gym.envs._kernels.vector.env_step_batch` (the
 batched kernel, which forms the seal rows in its matrix product) and of
 :func:`dualrotor_gym.envs._kernels.speed.speed_env_step`. With the step equation
-written as in ``_env_kernels`` (``q = q_lin + Z g``), it solves
+written as in ``envs._kernels.step`` (``q = q_lin + Z g``), it solves
 ``y = Ts q_lin + TsZ F(y, c1 y + Ts beta)`` for the seal DOFs ``y`` from the load
 extrapolated from the two previous substeps, then writes the new state and checks it.
 

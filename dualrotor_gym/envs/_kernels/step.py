@@ -2,7 +2,7 @@
 
 Private; the environments in :mod:`dualrotor_gym.envs` precompute every matrix and call
 :func:`env_step` once per control step. The scheme is the average-acceleration Newmark of
-``integrate.py`` / ``_integrate_kernels.newmark_constant_speed`` at constant speeds, with
+``dynamics/integrate.py`` / ``kernels/newmark.py::newmark_constant_speed`` at constant speeds, with
 the same unbalance force, the same seal kernels and the same status codes, plus a force on
 a few physical DOFs (the actuators) held constant over each substep. Divergence is checked
 on the monitored DOFs and the seal's translations only (every node would cost a product
@@ -20,7 +20,7 @@ and ``g`` the seal load at the solution. Newton runs on the 8 seal DOFs ``y = Ts
 from the two previous substeps, so the n-dimensional work is a few matrix-vector products
 per substep (``J^-1 M``, ``J^-1 D`` and ``J^-1`` times the load rows are precomputed) and
 Newton's iterations cost one seal evaluation plus an 8x8 solve each: a chord iteration on
-a Jacobian kept across substeps and steps, in ``_env_newton_kernels`` (:func:`seal_newton`;
+a Jacobian kept across substeps and steps, in ``envs._kernels.newton`` (:func:`seal_newton`;
 the caller holds its cache), which over full contact stops after one load evaluation.
 
 Cost (default 60-mode reduced model, n = 78, 5 substeps a step, full contact; measured on
@@ -28,16 +28,16 @@ the 2-core development machine): per substep one seal load (~0.6 us), two n x n 
 products (~1.7 us: memory-bound, each matrix read once per substep) and a few thin
 products and loops (~1.5 us); ~26 us per control step in all (~36 us with a fresh
 Jacobian and two loads per substep, before the chord). The vector env's kernel
-(``_env_vector_kernels``) forms the two products for 8 rotors at once (~0.5 us per rotor)
+(``envs._kernels.vector``) forms the two products for 8 rotors at once (~0.5 us per rotor)
 and is otherwise this one. The thin products run over transposed, contiguous layouts
 (``ZT``, ``TsT``, ...; column order, so every sum is formed in the order of the plain row
 loops ``_gemv``: the same result bit for bit).
 
 A substep is :func:`substep_forces`, :func:`newmark_predictor`, :func:`linear_part` (the
 seal-free solution ``q_lin``) and :func:`seal_substep` (the seal rows, then
-``_env_newton_kernels.seal_newton``: Newton, state update, divergence check);
+``envs._kernels.newton.seal_newton``: Newton, state update, divergence check);
 :func:`step_outputs` and :func:`step_stats` close a control step. The varying-speed kernel
-(``_env_speed_kernels``) uses the same pieces with its own ``q_lin``.
+(``envs._kernels.speed``) uses the same pieces with its own ``q_lin``.
 
 All arrays are float64 C-contiguous and writeable (``rows`` are dense basis rows, also for
 the full model, where they are rows of the identity); scalars are float64, int64 or bool.
@@ -141,8 +141,8 @@ def env_substeps(
         Seal load at the current and the previous substep (N, N m), extrapolated for
         Newton's starting guess; updated in place.
     jac, jpiv, jrate : (2, 8, 8), (11,) int64, (1,)
-        Newton's Jacobian cache (``_env_newton_kernels.seal_newton``), updated in place;
-        from ``_env_newton_kernels.jacobian_cache`` at an episode's start.
+        Newton's Jacobian cache (``envs._kernels.newton.seal_newton``), updated in place;
+        from ``envs._kernels.newton.jacobian_cache`` at an episode's start.
     n_sub : int
         Number of substeps.
     unb_mag, unb_phase, unb_rotor : (n_unb,)
@@ -154,7 +154,7 @@ def env_substeps(
         (1: no lag; ``1 - exp(-h / tau)`` for a first-order lag of time constant ``tau``);
         the force is then held over the substep.
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform
-        Seal parameters, as for ``_seal_kernels.seal_jacobian_kernel``.
+        Seal parameters, as for ``kernels.seal.seal_jacobian_kernel``.
     newton_tol, max_newton
         Newton stops when the increment of the seal DOFs is at most ``newton_tol`` times
         their largest magnitude; ``max_newton`` iterations allowed.

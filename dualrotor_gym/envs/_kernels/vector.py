@@ -3,8 +3,8 @@
 Private; :class:`dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv` keeps the state of
 ``N`` rotors in ``(N, ...)`` arrays and calls :func:`env_step_batch` (serial loop) or
 :func:`env_step_batch_parallel` (``numba.prange``) once per control step. The scheme is the
-single-env kernel's (:func:`_env_kernels.env_step`: the same Newmark substeps, the same
-Newton on the seal DOFs, :func:`_env_newton_kernels.seal_newton` itself, the same order
+single-env kernel's (:func:`envs._kernels.step.env_step`: the same Newmark substeps, the same
+Newton on the seal DOFs, :func:`envs._kernels.newton.seal_newton` itself, the same order
 tracker), but the rotors go through the substeps in lockstep, in chunks of :data:`CHUNK`, and the
 linear part of a substep is one matrix-matrix product for the whole chunk::
 
@@ -164,12 +164,12 @@ def env_step_batch(
     active : (N,) bool
         Rotors to step.
     codes : (N,) int64
-        Status codes of :func:`_env_kernels.env_step` (``OK``, ...), written for the active
+        Status codes of :func:`envs._kernels.step.env_step` (``OK``, ...), written for the active
         rotors.
     CT : (n_in, n + 16)
         The linear operator of :func:`linear_operator`.
     ZT, TsZ, h, w_lp, w_hp, n_sub, unb_phase, unb_rotor, lag
-        Shared by all rotors, as for :func:`_env_kernels.env_step` (matrices in state
+        Shared by all rotors, as for :func:`envs._kernels.step.env_step` (matrices in state
         coordinates, ``h`` in s, speeds in rad/s).
     q, v, a, theta, g, jac, jpiv, jrate, f_act, u_cmd, out_y, out_yd, out_seal, z, out_res, stats,
     info
@@ -179,7 +179,7 @@ def env_step_batch(
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform
         Seal parameters per rotor, shape ``(N, *single_shape)``.
     newton_tol, max_newton, sens_rows, divergence_limit, mu_track
-        Shared, as for :func:`_env_kernels.env_step`.
+        Shared, as for :func:`envs._kernels.step.env_step`.
     """
     _check_operator(CT, q, unb_mag, f_act)
     n_env = active.shape[0]
