@@ -33,11 +33,11 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
+from dualrotor_gym.analysis.linear import StateSpace, discretize, state_space
+from dualrotor_gym.dynamics.reduction import ReducedModel, reduce_model
+from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.linear import StateSpace, discretize, state_space
-from dualrotor_gym.model.reduction import ReducedModel, reduce_model
-from dualrotor_gym.model.seal import SealParams
+from dualrotor_gym.fe.assembly import RotorSystem
 
 Array = NDArray[np.float64]
 
@@ -301,8 +301,8 @@ def newmark_model(env: Any) -> tuple[Array, Array, Array, Array]:
     C_d, C_v : ndarray
         Sensed displacements (m) and velocities (m/s) of ``x``.
     """
-    from dualrotor_gym.model import _env_kernels as _ek
-    from dualrotor_gym.model.seal import seal_linearisation
+    from dualrotor_gym.envs._kernels import step as _ek
+    from dualrotor_gym.dynamics.seal_linear import seal_linearisation
 
     u = seal_env(env)
     if u.actuator_tau != 0:

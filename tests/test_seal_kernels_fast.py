@@ -1,6 +1,6 @@
 """The seal kernels' shortcut for one face at offset 0 gives bit for bit the general path.
 
-``_seal_kernels._seal_eval`` skips the offset transform ``T(d)`` when there is one face at
+``kernels.seal._seal_eval`` skips the offset transform ``T(d)`` when there is one face at
 ``d = 0`` (the default; the environments' case). The general path
 (``_seal_eval_faces``, through ``T = I``) adds exact zeros to every entry, which changes
 no value but turns ``-0.0`` into ``+0.0``; ``_face`` does the same to ``q, qd`` (the
@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dualrotor_gym.model import _seal_kernels as sk
-from dualrotor_gym.model._env_newton_kernels import contact_state
-from dualrotor_gym.model.seal import SealFace, SealParams, kernel_args
+from dualrotor_gym.dynamics.seal import SealFace, SealParams, kernel_args
+from dualrotor_gym.envs._kernels.newton import contact_state
+from dualrotor_gym.kernels import seal as sk
 
 
 def _general(q, qd, args):

@@ -1,7 +1,7 @@
 """The plant of the seal environments: rotor + seal + unbalance + actuators at constant speed.
 
 :class:`SealPlant` precomputes, once per speed pair and substep, every matrix the numba
-kernel :func:`dualrotor_gym.model._env_kernels.env_step` needs, and keeps the Newmark state
+kernel :func:`dualrotor_gym.envs._kernels.step.env_step` needs, and keeps the Newmark state
 ``(q, v, a)`` (state coordinates: physical for the full model, modal ``eta`` for a reduced
 one), the spin angles, the actuator forces and the order tracker between control steps.
 Each :meth:`SealPlant.advance` is one kernel call. No Gymnasium here: the plant is plain
@@ -18,14 +18,14 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model import _env_newton_kernels as _enk
-from dualrotor_gym.model.assembly import RotorSystem
-from dualrotor_gym.model.excitation import Unbalance, unbalance_force
-from dualrotor_gym.model.harmonic import unbalance_steady_state
-from dualrotor_gym.model.reduction import ReducedModel
-from dualrotor_gym.model.seal import SealParams, kernel_args, seal_linearisation, seal_load
-from dualrotor_gym.model.stability import growth_rate, seal_modes
+from dualrotor_gym.analysis.harmonic import unbalance_steady_state
+from dualrotor_gym.analysis.stability import growth_rate, seal_modes
+from dualrotor_gym.dynamics.excitation import Unbalance, unbalance_force
+from dualrotor_gym.dynamics.reduction import ReducedModel
+from dualrotor_gym.dynamics.seal import SealParams, kernel_args, seal_linearisation, seal_load
+from dualrotor_gym.envs._kernels import newton as _enk
+from dualrotor_gym.envs._kernels import step as _ek
+from dualrotor_gym.fe.assembly import RotorSystem
 
 Array = NDArray[np.float64]
 _step_kernel = cast(Callable[..., int], _ek.env_step)
@@ -96,7 +96,7 @@ class SealPlant:
         self.JiM, self.JiD = _f64(J_inv @ model.M), _f64(J_inv @ self.D)
         Z = _f64(J_inv @ self.Ts.T)
         self.TsZ = _f64(self.Ts @ Z)
-        # the kernel's transposed layouts (see _env_kernels.env_substeps)
+        # the kernel's transposed layouts (see envs._kernels.step.env_substeps)
         self.ZT, self.TsT = _f64(Z.T), _f64(self.Ts.T)
         self.ZaT = _f64((J_inv @ self.act_rows.T).T)
         self.divergence_limit = float(divergence_limit)
@@ -106,7 +106,7 @@ class SealPlant:
         # state (allocated once; reset() fills it)
         self.q, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
         self.theta, self.g = np.zeros(2), np.zeros((2, 8))
-        # Newton's Jacobian cache, kept between steps (_env_newton_kernels.seal_newton)
+        # Newton's Jacobian cache, kept between steps (envs._kernels.newton.seal_newton)
         self.jac, self.jpiv, self.jrate = _enk.jacobian_cache()
         self.f_act = np.zeros(len(actuator_dofs))
         self.u_cmd = np.zeros(len(actuator_dofs))
@@ -114,7 +114,7 @@ class SealPlant:
         self.z = np.zeros((2, n_s, 2))  # tracker phasors [rotor, channel, (re, im)]
         self.resid = np.zeros(n_s)
         self.info = np.zeros(1)
-        self.stats = np.zeros(4)  # see _env_kernels.env_step
+        self.stats = np.zeros(4)  # see envs._kernels.step.env_step
         self.lag = 1.0
         self._cache: dict[tuple[Any, ...], Any] = {}
         self._unb_dofs: NDArray[np.intp] | None = None  # of the matrices set_unbalance made
@@ -141,7 +141,7 @@ class SealPlant:
         self.ZuyT = _f64((self.J_inv @ self.unb_rows_y.T).T)
 
     def kernel_matrices(self) -> tuple[Array, ...]:
-        """The matrices of :func:`~dualrotor_gym.model._env_kernels.env_step` that depend
+        """The matrices of :func:`~dualrotor_gym.envs._kernels.step.env_step` that depend
         only on the model, the speeds, the substep and the unbalance locations, in the
         kernel's order: ``JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT``."""
         return (self.JiM, self.JiD, self.ZuxT, self.ZuyT, self.ZaT, self.ZT, self.TsZ,
@@ -158,7 +158,7 @@ class SealPlant:
         """The model with the seal linearised about the centred state added."""
         k_lin, c_lin = seal_linearisation(self.w[0], self.w[1], self.params)
         if self.T is None:
-            from dualrotor_gym.model.stability import with_seal
+            from dualrotor_gym.analysis.stability import with_seal
             return with_seal(self.system, self.w[0], self.w[1], self.params)
         Ts = self.Ts
         model = cast(ReducedModel, self.model)

@@ -14,7 +14,7 @@ from dualrotor_gym.envs.rewards import v1_reward_terms
 from dualrotor_gym.envs.seal_env import DualRotorSealEnv
 from dualrotor_gym.envs.tracking import track_residual, tracker_gain
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model.assembly import RotorSystem
+from dualrotor_gym.fe.assembly import RotorSystem
 
 #: m: observed residual displacements are e / RESIDUAL_SCALE (velocities: / (.. * wL))
 RESIDUAL_SCALE = 1e-6

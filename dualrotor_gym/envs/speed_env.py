@@ -10,16 +10,16 @@ import scipy.linalg as sla
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from dualrotor_gym.analysis.modal import rpm_to_rad_s
+from dualrotor_gym.analysis.stability import stability_vs_speed
+from dualrotor_gym.dynamics.excitation import unbalance_force
+from dualrotor_gym.dynamics.seal import seal_load
+from dualrotor_gym.envs._kernels import speed as _sk
+from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs.params import check_value, sample
 from dualrotor_gym.envs.plant import SealPlant, _f64
 from dualrotor_gym.envs.seal_env import DualRotorSealEnv
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model import _env_speed_kernels as _sk
-from dualrotor_gym.model.excitation import unbalance_force
-from dualrotor_gym.model.modal import rpm_to_rad_s
-from dualrotor_gym.model.seal import seal_load
-from dualrotor_gym.model.stability import stability_vs_speed
 
 _speed_kernel = _sk.speed_env_step
 BANDS = ("reduced", "full", "none")
@@ -105,7 +105,7 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
     the speed-varying gyroscopic terms ``w G q'`` and ``w' G q`` and the unbalance force
     with angular acceleration, ``Fx = u (w^2 cos th + w' sin th)``, ``Fy = u (w^2 sin th -
     w' cos th)``: the equations of ``simulate()`` (numba kernel
-    ``model/_env_speed_kernels.py``; at constant rate it equals ``simulate(model,
+    ``envs/_kernels/speed.py``; at constant rate it equals ``simulate(model,
     SpeedRamp(...), engine="python")``). With ``control_forces`` the dampers of
     ``DualRotorSeal-v0`` act as well. ``info["growth_rate"]`` is the seal-linearised growth
     rate at the start speed, ``info["band"]`` the scan along the path to the target

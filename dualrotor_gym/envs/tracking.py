@@ -12,7 +12,7 @@ adaptive notch (complex LMS) follows it:
     Z_kc += mu e_c e^{-i theta_k},        mu = 2 control_dt / track_tau
 
 (the same law, written in real and imaginary parts, as the kernel's
-:func:`~dualrotor_gym.model._env_kernels.track_orders`). Its notches have a -3 dB
+:func:`~dualrotor_gym.envs._kernels.step.track_orders`). Its notches have a -3 dB
 half-width of ``~1 / track_tau`` rad/s around each order, far from the seal's ~59 Hz mode
 at the default ``track_tau`` = 0.02 s (1x LP 180 Hz, 1x HP 233 Hz).
 

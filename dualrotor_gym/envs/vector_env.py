@@ -7,7 +7,7 @@ num_envs=N, vectorization_mode="vector_entry_point", **kwargs)`` builds. It is t
 ``NEXT_STEP`` autoreset, truncation after ``max_episode_steps``; the same values to
 round-off, see below), but the model is built once, the matrices that depend only on the
 model and the speeds are shared, and a step is one call of
-:func:`dualrotor_gym.model._env_vector_kernels.env_step_batch` (``parallel=True``: its
+:func:`dualrotor_gym.envs._kernels.vector.env_step_batch` (``parallel=True``: its
 ``prange`` twin) over the per-rotor states, instead of ``N`` Python ``step`` calls. That
 kernel steps the rotors in lockstep, in chunks of 8, with each substep's linear part one
 matrix-matrix product per chunk (the single env: matrix-vector products per rotor); the
@@ -36,11 +36,11 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
+from dualrotor_gym.envs._kernels import step as _ek
+from dualrotor_gym.envs._kernels import vector as _evk
 from dualrotor_gym.envs.plant import CONTACT, STATUS
 from dualrotor_gym.envs.seal_env import _PLANT_STATE, OBS_SCALE, REWARD_SCALE, DualRotorSealEnv
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.model import _env_kernels as _ek
-from dualrotor_gym.model import _env_vector_kernels as _evk
 
 _SEAL_KEYS = ("k_s", "mu", "N0", "r_s")
 _EPISODE_KEYS = ("unbalance_scale", "perturbation_m", "growth_rate", "growth_frequency_hz")
@@ -298,7 +298,7 @@ class DualRotorSealVectorEnv(VectorEnv):
         return ns, tot, eff
 
     def _linear_operator(self) -> NDArray[np.float64]:
-        """The batched kernel's ``CT`` (:func:`~dualrotor_gym.model._env_vector_kernels.
+        """The batched kernel's ``CT`` (:func:`~dualrotor_gym.envs._kernels.vector.
         linear_operator`) for the template plant's matrices now: built on the first step
         after the first reset (which sets the unbalance rows) and again only if the plant's
         unbalance matrices are new ones (``SealPlant.set_unbalance`` keeps them while the
