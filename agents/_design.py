@@ -301,8 +301,8 @@ def newmark_model(env: Any) -> tuple[Array, Array, Array, Array]:
     C_d, C_v : ndarray
         Sensed displacements (m) and velocities (m/s) of ``x``.
     """
-    from dualrotor_gym.envs._kernels import step as _ek
     from dualrotor_gym.dynamics.seal_linear import seal_linearisation
+    from dualrotor_gym.envs._kernels import step as _ek
 
     u = seal_env(env)
     if u.actuator_tau != 0:

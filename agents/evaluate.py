@@ -299,6 +299,47 @@ def _make_env(env_id: str, split: str | None, env_kwargs: Mapping[str, Any] | No
     return env, kw, int(limit)
 
 
+def policy_env_kwargs(agent_spec: str, env_id: str, env_kwargs: Mapping[str, Any] | None
+                      ) -> Mapping[str, Any] | None:
+    """``env_kwargs`` completed with a saved policy's training env kwargs.
+
+    For ``ppo[:PATH]`` the policy's ``config.json`` says which env and kwargs it was trained
+    with (its observation layout depends on them): those kwargs are added to the
+    user's, except the episode distribution (``k_s``, ``mu``, ``N0``, ``split``,
+    ``perturbation``, ``unbalance_scale``), which is the evaluation's to choose. Other
+    agents: ``env_kwargs`` unchanged.
+
+    Raises
+    ------
+    ValueError
+        The policy was trained on another env id, or an explicit kwarg conflicts with the
+        policy's value (the message names both).
+    """
+    name, _, path = str(agent_spec).partition(":")
+    if name != "ppo":
+        return env_kwargs
+    from agents.ppo import SHIPPED_POLICIES, policy_config
+
+    cfg = policy_config(path or None, env_id if env_id in SHIPPED_POLICIES else None)
+    trained_on = cfg.get("env_id")
+    if trained_on is not None and trained_on != env_id:
+        raise ValueError(f"the policy {agent_spec!r} was trained on {trained_on}, not "
+                         f"{env_id}; evaluate it with --env {trained_on}")
+    kw = dict(env_kwargs or {})
+    for key, val in dict(cfg.get("env_kwargs", {})).items():
+        if key in EPISODE_KWARGS:
+            continue
+        if key in kw and kw[key] != val:
+            raise ValueError(f"env kwarg {key}={kw[key]!r} conflicts with the policy's "
+                             f"{key}={val!r} ({agent_spec!r} was trained with it)")
+        kw[key] = val
+    return kw
+
+
+#: env kwargs that set the episode distribution: the evaluation's, never a policy's
+EPISODE_KWARGS = frozenset({"k_s", "mu", "N0", "split", "perturbation", "unbalance_scale"})
+
+
 def _jsonable(v: Any) -> Any:
     """Floats with NaN/inf as None, numpy scalars and arrays as Python values."""
     if isinstance(v, dict):
@@ -362,6 +403,7 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
     from agents import make_agent
 
     seeds = episode_seeds(seed, episodes)
+    env_kwargs = policy_env_kwargs(agent_spec, env_id, env_kwargs)
     env, kw, limit = _make_env(env_id, split, env_kwargs, max_episode_steps)
     try:
         agent = make_agent(agent_spec, env, **dict(agent_kwargs or {}))

@@ -3,10 +3,11 @@
 A policy directory (written by :func:`agents.train_ppo.train`) holds ``model.zip`` (the
 SB3 model), ``vecnormalize.pkl`` (SB3's ``VecNormalize`` statistics, pickled by SB3) and
 ``config.json`` (env id and kwargs, hyper-parameters including ``action_scale``, the
-spaces). :meth:`PPOAgent.load` reads one; ``None`` loads the policy shipped in
-``agents/policies/ppo_seal_v0``, trained on ``DualRotorSeal-v0`` with the env kwargs in
-its ``config.json`` (evaluate it with the same kwargs: its observation includes the
-support velocities).
+spaces). :meth:`PPOAgent.load` reads one; ``None`` loads the policy shipped for the env
+(:data:`SHIPPED_POLICIES`: ``agents/policies/ppo_seal_v1`` for ``DualRotorSeal-v1``, the
+default; ``ppo_seal_v0`` for ``DualRotorSeal-v0``), each trained with the env kwargs in its
+``config.json`` (:func:`agents.evaluate.evaluate` applies them: ``evaluate --agent ppo``
+needs no ``--env-kwargs``).
 
 ``predict`` normalises the observation with the saved statistics (frozen: no update),
 calls the SB3 model's ``predict`` (``deterministic`` passed through: the Gaussian's mean or
@@ -32,8 +33,47 @@ from agents.base import Agent
 MODEL_FILE = "model.zip"
 VECNORM_FILE = "vecnormalize.pkl"
 CONFIG_FILE = "config.json"
-#: the policy shipped with the package
-SHIPPED_POLICY = Path(__file__).resolve().parent / "policies" / "ppo_seal_v0"
+_POLICIES = Path(__file__).resolve().parent / "policies"
+#: the policy shipped for each env id (``ppo`` without a path picks the env's)
+SHIPPED_POLICIES = {"DualRotorSeal-v1": _POLICIES / "ppo_seal_v1",
+                    "DualRotorSeal-v0": _POLICIES / "ppo_seal_v0"}
+#: the default shipped policy (the current env version's)
+SHIPPED_POLICY = SHIPPED_POLICIES["DualRotorSeal-v1"]
+
+
+def policy_dir(path: str | Path | None, env_id: str | None = None) -> Path:
+    """The policy directory of ``ppo[:PATH]``: ``path``, else the policy shipped for
+    ``env_id`` (default: the current version's, :data:`SHIPPED_POLICY`).
+
+    Raises
+    ------
+    ValueError
+        No policy is shipped for ``env_id``.
+    """
+    if path:
+        return Path(path)
+    if env_id is None:
+        return SHIPPED_POLICY
+    if env_id not in SHIPPED_POLICIES:
+        raise ValueError(f"no PPO policy is shipped for {env_id} (shipped: "
+                         f"{', '.join(SHIPPED_POLICIES)}); give one as ppo:PATH")
+    return SHIPPED_POLICIES[env_id]
+
+
+def policy_config(path: str | Path | None, env_id: str | None = None) -> dict[str, Any]:
+    """The ``config.json`` of the policy :func:`policy_dir` names (env id and kwargs of
+    its training, hyper-parameters, spaces)."""
+    d = policy_dir(path, env_id)
+    f = d / CONFIG_FILE
+    if not f.is_file():
+        raise FileNotFoundError(f"no PPO policy at {d} (no {CONFIG_FILE})")
+    try:
+        data = json.loads(f.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"cannot read the policy config {f}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"the policy config {f} is not a JSON object")
+    return data
 
 
 def _box(spec: dict[str, Any]) -> gym.spaces.Box:
@@ -108,7 +148,9 @@ class PPOAgent(Agent):
         """
         from stable_baselines3 import PPO
 
-        d = SHIPPED_POLICY if path is None else Path(path)
+        u = None if env is None else (env.unwrapped if hasattr(env, "unwrapped") else env)
+        env_id = getattr(getattr(u, "spec", None), "id", None)
+        d = policy_dir(path, env_id if env_id in SHIPPED_POLICIES else None)
         if not d.is_dir():
             raise FileNotFoundError(f"no PPO policy directory at {d}")
         missing = [f for f in (MODEL_FILE, VECNORM_FILE, CONFIG_FILE) if not (d / f).is_file()]

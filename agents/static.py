@@ -19,6 +19,9 @@ the growth rate ``ln(rho) / control_dt`` (1/s).
 
 from __future__ import annotations
 
+import hashlib
+import json
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,7 +29,7 @@ import scipy.linalg as sla
 import scipy.optimize as so
 from numpy.typing import NDArray
 
-from agents._design import newmark_model, seal_env
+from agents._design import newmark_model, nominal_seal, seal_env
 from agents.base import Agent, Array
 from dualrotor_gym.errors import ParameterError
 
@@ -105,14 +108,42 @@ def design_static_gain(env: Any, gain_factors: tuple[float, ...] = (1.0, 2.0),
     return K, growth_rate(A + B @ K @ C, dt), growth_rate(A, dt)
 
 
-_DESIGNS: dict[tuple[Any, ...], tuple[Array, float, float]] = {}
+#: gains designed ahead (``python -m agents.static`` writes them) for the benchmark's cases
+SHIPPED_GAINS = Path(__file__).resolve().parent / "policies" / "static_v1.json"
+_DESIGNS: dict[str, tuple[Array, float, float]] = {}
 
 
-def _cached_design(key: tuple[Any, ...], env: Any) -> tuple[Array, float, float]:
+def design_key(env: Any) -> dict[str, Any]:
+    """Everything :func:`design_static_gain` depends on, as a JSON-able dict."""
+    u = seal_env(env)
+    seal = nominal_seal(u)
+    return {"env": type(u).__name__, "k_s": seal.k_s, "mu": seal.mu, "N0": seal.N0,
+            "r_s": seal.r_s, "n_uniform": seal.n_uniform, "actuators": list(u.actuators),
+            "sensors": list(u.sensors), "force_limit": u.force_limit,
+            "actuator_tau": u.actuator_tau, "control_dt": u.control_dt, "dt": u.dt,
+            "model": type(u.model).__name__, "n_q": int(u.model.M.shape[0]),
+            "displacement_scale": u.displacement_scale, "velocity_scale": u.velocity_scale,
+            "system_sha256": hashlib.sha256(np.ascontiguousarray(u.system.M).tobytes()
+                                            + np.ascontiguousarray(u.system.K).tobytes()
+                                            ).hexdigest()}
+
+
+def _shipped() -> dict[str, tuple[Array, float, float]]:
+    if not SHIPPED_GAINS.is_file():
+        return {}
+    rows = json.loads(SHIPPED_GAINS.read_text())
+    return {json.dumps(r["key"], sort_keys=True): (np.array(r["K"]), r["rate"], r["open_rate"])
+            for r in rows}
+
+
+def static_gain(env: Any) -> tuple[Array, float, float]:
+    """:func:`design_static_gain` of ``env``: from :data:`SHIPPED_GAINS` when designed
+    ahead for the same key (:func:`design_key`), else designed now (about a minute) and
+    remembered within the process."""
+    key = json.dumps(design_key(env), sort_keys=True)
     if key not in _DESIGNS:
-        if len(_DESIGNS) >= 16:
-            del _DESIGNS[next(iter(_DESIGNS))]
-        _DESIGNS[key] = design_static_gain(env)
+        shipped = _shipped()
+        _DESIGNS[key] = shipped[key] if key in shipped else design_static_gain(env)
     return _DESIGNS[key]
 
 
@@ -138,18 +169,43 @@ class StaticGainAgent(Agent):
 
     @classmethod
     def for_env(cls, env: Any) -> StaticGainAgent:
-        """The gain designed for ``env``'s nominal seal (remembered per env configuration
-        within a process: the design takes a few seconds)."""
+        """The gain designed for ``env``'s nominal seal (:func:`static_gain`)."""
         u = seal_env(env)
         if not u.observe_velocity:
             raise ValueError("the static gain feeds back displacements and velocities: use "
                              "DualRotorSeal-v1, or v0 with observe_velocity=True")
-        key = (type(u).__name__, repr(sorted(u.ranges.items())), u.actuators, u.sensors,
-               u.force_limit, u.actuator_tau, u.control_dt, u.dt, type(u.model).__name__,
-               u.model.M.shape[0], u.displacement_scale, u.velocity_scale, u.seal_radius)
-        K, _, _ = _cached_design(key, u)
+        K, _, _ = static_gain(u)
         return cls(u.observation_space, u.action_space, K)
 
     def _act(self, obs: NDArray[np.float64], state: Any, deterministic: bool
              ) -> tuple[Array, Any]:
         return obs[:, :self._Kt.shape[0]] @ self._Kt, None
+
+
+#: the cases designed ahead: the v1 benchmark's default case and its two splits
+SHIPPED_CASES: tuple[dict[str, Any], ...] = ({}, {"split": "train"}, {"split": "test"})
+
+
+def main() -> None:
+    """Design the gains of :data:`SHIPPED_CASES` and write :data:`SHIPPED_GAINS`."""
+    import time
+
+    import gymnasium as gym
+
+    import dualrotor_gym  # noqa: F401  (registers the ids)
+
+    rows = []
+    for kw in SHIPPED_CASES:
+        env = gym.make("DualRotorSeal-v1", **kw)
+        t0 = time.perf_counter()
+        K, rate, open_rate = design_static_gain(env)
+        print(f"DualRotorSeal-v1 {kw}: growth rate {open_rate:+.3f} -> {rate:+.3f} 1/s, "
+              f"max |K| {np.abs(K).max():.4g}, {time.perf_counter() - t0:.0f} s")
+        rows.append({"key": design_key(env), "K": K.tolist(), "rate": rate,
+                     "open_rate": open_rate, "env_kwargs": kw})
+    SHIPPED_GAINS.write_text(json.dumps(rows, indent=1) + "\n")
+    print(f"wrote {SHIPPED_GAINS}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,8 +1,10 @@
 """Train a PPO policy (stable-baselines3) for the seal environments.
 
-Run ``python -m agents.train_ppo --out DIR [--total-steps N] [--seed S] ...`` (``--help``
-lists every hyper-parameter with its default), or call :func:`train` with a
-:class:`PPOConfig`. The output directory holds what :meth:`agents.ppo.PPOAgent.load` reads:
+Run ``dualrotor-gym train --out DIR [--total-steps N] [--seed S] ...`` (or ``python -m
+agents.train_ppo``; ``--help`` lists every hyper-parameter with its default), or call
+:func:`train` with a :class:`PPOConfig` (``PPOConfig.tuned(env_id, **overrides)``: the
+env's tuned defaults). The output directory holds what :meth:`agents.ppo.PPOAgent.load`
+reads:
 
 - ``model.zip``: the SB3 PPO model (MLP actor-critic);
 - ``vecnormalize.pkl``: SB3's ``VecNormalize`` running statistics (observation mean and
@@ -21,26 +23,18 @@ Pipeline: ``gymnasium.make_vec(env_id, num_envs, vectorization_mode="vector_entr
 **env_kwargs)`` (the native batched env) -> :class:`~dualrotor_gym.envs.sb3.
 GymnasiumVecEnvAdapter` -> ``VecMonitor`` (raw episode returns) -> :class:`ActionScaleVecEnv`
 (policy action times ``action_scale``) -> ``VecNormalize`` (observations always; rewards by
-the running std of the discounted return when ``norm_reward``, the default: the per-step
-rewards are ~1e-2 and their scale varies by orders of magnitude between stable and
-growing episodes, which PPO's value loss copes with badly unscaled).
+the running std of the discounted return when ``norm_reward``, the default).
 
-Default env kwargs (:data:`DEFAULT_ENV_KWARGS`; the shipped policy was trained on the
-benchmark case instead, see its README): the train split's friction range (mu in
-[0.2, 0.35]), its stiffness range widened up to the benchmark's unstable case (k_s in
-[2e7, 5e7] N/m, log-uniform; growth -2.6 .. +5.5 1/s; the test split, mu >= 0.38, stays
-disjoint), initial perturbations of 1e-7 .. 1e-6 m (instead of 1e-7: the self-excited
-part of the reward then stands out of the unbalance part and of the exploration noise's
-cost; the dynamics are nearly linear at these amplitudes, so a damping law learnt at 1e-6 m
-acts alike at 1e-7 m), and the support velocities in the observation (a memoryless MLP
-cannot differentiate the displacements).
-
-``action_scale`` (default 0.1, i.e. at most 20 N of the 200 N actuators): the
-self-excited mode is damped by forces of ~0.1-30 N, while Gaussian exploration noise of
-std 0.05 in full-scale action units (10 N) already multiplies the uncontrolled episode's
-cost by ~50 (white-noise forcing excites every mode). Scaling the policy's action keeps
-the exploration noise (``log_std_init``) and the MLP's output in a useful range; the
-agent applies the same scale (it is in ``config.json``).
+Tuned defaults (:data:`TUNED`). ``DualRotorSeal-v1`` (the default env; the study behind
+them is in ``docs/v1.md``): the train split (stable and unstable seals; the default case
+lies in it), ``action_scale`` 1 with ``log_std_init`` -4.5 (exploration std 0.011, 2.2 N:
+the static reference needs ~1 N RMS, and larger noise forcing drowns the self-excited mode
+it is scored on), Adam step 1e-3 (a step 3e-4 reached the needed gains too slowly, 3e-3
+diverged into rubbing policies), 16 envs x 256 steps per update, 10 epochs, gamma 0.995
+(horizon ~0.1 s, six periods of the 59 Hz mode), GAE lambda 0.95. ``DualRotorSeal-v0``: the
+defaults before v1 (train-split friction, k_s up to the unstable case, perturbations
+1e-7 .. 1e-6 m, velocities observed, ``action_scale`` 0.1, ...); the shipped v0 policy's
+``config.json`` holds its own.
 
 Seeds: ``seed`` seeds SB3 (Python, NumPy, torch, the action space) and the envs (env ``i``
 gets ``seed + i`` at the first reset). On CPU with one torch thread two runs with the same
@@ -55,6 +49,7 @@ import csv
 import dataclasses
 import importlib.util
 import json
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -74,9 +69,26 @@ from dualrotor_gym.envs.sb3 import GymnasiumVecEnvAdapter
 
 CHECKPOINT_DIR = "checkpoints"
 LOG_FILE = "train_log.csv"
-#: training env kwargs of the shipped policy (see the module notes and agents/ppo.py)
-DEFAULT_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
-                                      "perturbation": [1e-7, 1e-6], "observe_velocity": True}
+#: the env a run trains on unless told otherwise
+DEFAULT_ENV_ID = "DualRotorSeal-v1"
+#: DualRotorSeal-v1's training env kwargs: the train split
+DEFAULT_ENV_KWARGS: dict[str, Any] = {"split": "train"}
+#: DualRotorSeal-v0's training env kwargs (see the module notes and agents/ppo.py)
+V0_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
+                                 "perturbation": [1e-7, 1e-6], "observe_velocity": True}
+#: tuned defaults per env id (:meth:`PPOConfig.tuned`); v1's come from the study in
+#: docs/v1.md, v0's are the defaults before v1 (the shipped v0 policy's config.json holds
+#: its own)
+TUNED: dict[str, dict[str, Any]] = {
+    "DualRotorSeal-v1": {"env_kwargs": DEFAULT_ENV_KWARGS, "action_scale": 1.0,
+                         "learning_rate": 1e-3, "n_steps": 256, "batch_size": 1024,
+                         "n_epochs": 10, "gamma": 0.995, "gae_lambda": 0.95,
+                         "log_std_init": -4.5},
+    "DualRotorSeal-v0": {"env_kwargs": V0_ENV_KWARGS, "action_scale": 0.1,
+                         "learning_rate": 1e-4, "n_steps": 512, "batch_size": 1024,
+                         "n_epochs": 5, "gamma": 0.998, "gae_lambda": 0.99,
+                         "log_std_init": -3.5},
+}
 
 
 @dataclass(frozen=True)
@@ -86,11 +98,12 @@ class PPOConfig:
     Parameters
     ----------
     env_id : str
-        Registered env id (default ``"DualRotorSeal-v0"``; it must have a
-        ``vector_entry_point``).
+        Registered env id (default ``"DualRotorSeal-v1"``; it must have a
+        ``vector_entry_point``). The defaults below are v1's tuned ones
+        (:meth:`tuned` gives another env's).
     env_kwargs : dict
         Keyword arguments of the env (JSON-serialisable), default
-        :data:`DEFAULT_ENV_KWARGS` (see the module notes).
+        :data:`DEFAULT_ENV_KWARGS` (v1's train split; see the module notes).
     total_timesteps : int
         Env steps to train for (over all envs), >= 1.
     seed : int
@@ -98,21 +111,21 @@ class PPOConfig:
     n_envs : int
         Parallel envs of the native vector env (default 16).
     action_scale : float
-        Env action = policy action * ``action_scale``, in (0, 1] (default 0.1).
+        Env action = policy action * ``action_scale``, in (0, 1] (default 1; v0: 0.1).
     learning_rate : float
-        Adam step size (default 1e-4), > 0.
+        Adam step size (default 1e-3; v0: 1e-4), > 0.
     n_steps : int
-        Rollout length per env per update (default 512); ``n_steps * n_envs`` samples.
+        Rollout length per env per update (default 256; v0: 512); ``n_steps * n_envs``
+        samples.
     batch_size : int
         Minibatch size (default 1024).
     n_epochs : int
-        Passes over each rollout (default 5).
+        Passes over each rollout (default 10; v0: 5).
     gamma : float
-        Discount per step (default 0.998: horizon ~500 steps = 0.25 s, the e-folding time
-        of a 4 1/s growth), in (0, 1].
+        Discount per step (default 0.995: horizon ~200 steps = 0.1 s, six periods of the
+        59 Hz mode; v0: 0.998), in (0, 1].
     gae_lambda : float
-        GAE parameter (default 0.99: the advantage looks ~80 steps ahead, more than one
-        period of the ~59 Hz mode), in [0, 1].
+        GAE parameter (default 0.95; v0: 0.99), in [0, 1].
     clip_range : float
         PPO clip (default 0.2), > 0.
     ent_coef, vf_coef : float
@@ -120,8 +133,8 @@ class PPOConfig:
     max_grad_norm : float
         Gradient clipping norm (default 0.5), > 0.
     log_std_init : float
-        Initial log std of the Gaussian policy in policy action units (default -3.5: std
-        0.03, i.e. 0.6 N with the default scale).
+        Initial log std of the Gaussian policy in policy action units (default -4.5: std
+        0.011, i.e. 2.2 N at v1's scale; v0: -3.5 with scale 0.1, 0.6 N).
     net_arch : tuple of int
         Hidden layer sizes of the actor (default (64, 64), tanh; ``()``: a linear policy,
         a static output-feedback gain).
@@ -139,23 +152,23 @@ class PPOConfig:
         Torch device (default ``"cpu"``).
     """
 
-    env_id: str = "DualRotorSeal-v0"
+    env_id: str = DEFAULT_ENV_ID
     env_kwargs: dict[str, Any] = field(default_factory=lambda: dict(DEFAULT_ENV_KWARGS))
     total_timesteps: int = 1_000_000
     seed: int = 0
     n_envs: int = 16
-    action_scale: float = 0.1
-    learning_rate: float = 1e-4
-    n_steps: int = 512
+    action_scale: float = 1.0
+    learning_rate: float = 1e-3
+    n_steps: int = 256
     batch_size: int = 1024
-    n_epochs: int = 5
-    gamma: float = 0.998
-    gae_lambda: float = 0.99
+    n_epochs: int = 10
+    gamma: float = 0.995
+    gae_lambda: float = 0.95
     clip_range: float = 0.2
     ent_coef: float = 0.0
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
-    log_std_init: float = -3.5
+    log_std_init: float = -4.5
     net_arch: tuple[int, ...] = (64, 64)
     vf_arch: tuple[int, ...] = (64, 64)
     norm_reward: bool = True
@@ -197,6 +210,15 @@ class PPOConfig:
             json.dumps(self.env_kwargs)
         except TypeError as exc:
             raise ValueError(f"env_kwargs must be JSON-serialisable: {exc}") from None
+
+    @classmethod
+    def tuned(cls, env_id: str = DEFAULT_ENV_ID, **overrides: Any) -> PPOConfig:
+        """The tuned defaults of ``env_id`` (:data:`TUNED`; an env without an entry gets
+        the class defaults, v1's), then ``overrides``."""
+        base = dict(TUNED.get(env_id, {}))
+        base["env_kwargs"] = dict(base.get("env_kwargs", DEFAULT_ENV_KWARGS))
+        base.update(overrides)
+        return cls(env_id=env_id, **base)
 
     def to_json(self) -> dict[str, Any]:
         """The config as a JSON-ready dict (layer sizes as lists)."""
@@ -453,15 +475,18 @@ def _space_json(space: gym.Space[Any]) -> dict[str, Any]:
 
 def _parser() -> argparse.ArgumentParser:
     d = PPOConfig()
-    p = argparse.ArgumentParser(prog="python -m agents.train_ppo", description=__doc__,
+    p = argparse.ArgumentParser(prog="dualrotor-gym train", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default=None, help="output directory (required unless --resume)")
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run in DIR from its latest checkpoint, with its own "
                         "config (--total-steps may extend it)")
-    p.add_argument("--env", default=d.env_id, help="env id (default %(default)s)")
-    p.add_argument("--env-kwargs", default=json.dumps(d.env_kwargs),
-                   help="env kwargs as JSON (default %(default)s)")
+    p.add_argument("--env", default=d.env_id,
+                   help="env id (default %(default)s); the hyper-parameters not given "
+                        "default to the env's tuned ones (TUNED; the values shown are v1's)")
+    p.add_argument("--env-kwargs", default=None,
+                   help="env kwargs as a JSON object (default: the env's tuned ones, "
+                        f"{json.dumps(d.env_kwargs)} for v1)")
     p.add_argument("--tensorboard", default=None, help="tensorboard log dir (needs tensorboard)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (default 0)")
@@ -474,13 +499,13 @@ def _parser() -> argparse.ArgumentParser:
             p.add_argument(flag, type=int, default=None, dest=f.name,
                            help=f"env steps (default {val}; with --resume: the run's own)")
         elif isinstance(val, bool):
-            p.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes"), default=val,
+            p.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes"), default=None,
                            dest=f.name, help=f"true/false (default {val})")
         elif isinstance(val, tuple):
-            p.add_argument(flag, type=int, nargs="*", default=list(val), dest=f.name,
+            p.add_argument(flag, type=int, nargs="*", default=None, dest=f.name,
                            help=f"(default {' '.join(map(str, val))})")
         else:
-            p.add_argument(flag, type=type(val), default=val, dest=f.name,
+            p.add_argument(flag, type=type(val), default=None, dest=f.name,
                            help=f"(default {val})")
     return p
 
@@ -495,13 +520,17 @@ def main(argv: list[str] | None = None) -> int:
         print("error: give --out DIR for a new run, or --resume DIR alone")
         return 2
     try:
-        cfg = None if args.resume else PPOConfig(env_id=args.env,
-                                                 env_kwargs=json.loads(args.env_kwargs), **kw)
+        if args.env_kwargs is not None:
+            env_kw = json.loads(args.env_kwargs)
+            if not isinstance(env_kw, dict):
+                raise ValueError(f"--env-kwargs must be a JSON object, got {args.env_kwargs}")
+            kw["env_kwargs"] = env_kw
+        cfg = None if args.resume else PPOConfig.tuned(args.env, **kw)
         model = train(cfg, out, resume=bool(args.resume), total_timesteps=args.total_timesteps,
                       progress=not args.no_progress, tensorboard=args.tensorboard,
                       verbose=args.verbose)
-    except (ValueError, RuntimeError) as exc:
-        print(f"error: {exc}")
+    except (ValueError, RuntimeError) as exc:  # json.JSONDecodeError is a ValueError
+        print(f"error: {exc}", file=sys.stderr)
         return 2
     print(json.dumps(json.loads((Path(out) / CONFIG_FILE).read_text())["result"]))
     model.get_env().close()  # type: ignore[union-attr]

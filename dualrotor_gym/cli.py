@@ -8,8 +8,10 @@ campbell  Campbell diagram along the operating speed ratio (PNG and/or ``--json`
 simulate  time response with seal and unbalance (``--json`` for the machine contract)
 waterfall steady-state spectra over a speed sweep along the speed ratio (PNG, ``--json``)
 stability linear seal stability over a k_s x mu grid: growth rates and boundary
-evaluate  an agent (zero, velocity, lqr, lqg, ppo[:PATH]) on an env with the published
-          evaluation protocol (``agents.evaluate``; needs the repository's ``agents``)
+evaluate  an agent (zero, velocity, static, lqr, lqg, ppo[:PATH]) on an env with the
+          published evaluation protocol (``agents.evaluate``; needs the repository's
+          ``agents``)
+train     a PPO policy (``agents.train_ppo``, tuned defaults per env)
 
 Speeds are given in rpm here (the user-facing unit); the model works in rad/s. Seal
 parameters not given as options come from the rotor file's ``[seal]`` table, else from
@@ -480,9 +482,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=cmd_stability)
 
     e = sub.add_parser("evaluate", help="evaluate an agent with the published protocol")
-    e.add_argument("--env", default="DualRotorSeal-v0", help="environment id")
+    e.add_argument("--env", default="DualRotorSeal-v1",
+                   help="environment id (default: %(default)s; DualRotorSeal-v0 reproduces "
+                        "the v0 numbers)")
     e.add_argument("--agent", default="zero",
-                   help="zero, velocity, lqr, lqg, ppo or ppo:PATH (default: zero)")
+                   help="zero, velocity, static, lqr, lqg, ppo or ppo:PATH (default: zero; "
+                        "ppo alone: the policy shipped for --env, which brings its own env "
+                        "kwargs)")
     e.add_argument("--episodes", type=_positive_int, default=20)
     e.add_argument("--seed", type=_nonneg_int, default=0,
                    help="protocol seed: episode seeds SeedSequence(seed).generate_state(N)")
@@ -492,7 +498,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="time limit, steps (default: the registration's)")
     e.add_argument("--json", action="store_true", help="print the JSON contract")
     e.set_defaults(func=cmd_evaluate)
+
+    t = sub.add_parser("train", add_help=False,
+                       help="train a PPO policy (agents.train_ppo; 'train --help' lists the "
+                            "options and the tuned defaults)")
+    t.add_argument("args", nargs=argparse.REMAINDER)
+    t.set_defaults(func=cmd_train)
     return p
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    """``train``: :func:`agents.train_ppo.main` with the remaining arguments."""
+    try:
+        from agents.train_ppo import main as train_main
+    except ImportError as exc:
+        print("dualrotor-gym: error: train needs the repository's agents package and the "
+              f"rl extra (pip install -e '.[rl]'): {exc}", file=sys.stderr)
+        return 2
+    return train_main(list(args.args))
 
 
 def main(argv: list[str] | None = None) -> int:

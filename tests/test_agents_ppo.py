@@ -20,9 +20,9 @@ from agents.train_ppo import CHECKPOINT_DIR, PPOConfig, latest_checkpoint, main,
 # a tiny run: 2 envs x 64 steps per rollout, 4 rollouts = 512 env steps, a checkpoint each
 # 256 steps; few modes keep the env's reset and step cheap
 ENV_KWARGS: dict[str, Any] = {"k_s": 5e7, "mu": 0.3, "n_modes": 12, "observe_velocity": True}
-TINY = PPOConfig(env_kwargs=ENV_KWARGS, total_timesteps=512, seed=3, n_envs=2, n_steps=64,
-                 batch_size=64, n_epochs=2, net_arch=(16, 16), vf_arch=(16, 16),
-                 checkpoint_every=256)
+TINY = PPOConfig(env_id="DualRotorSeal-v0", env_kwargs=ENV_KWARGS, total_timesteps=512,
+                 seed=3, n_envs=2, n_steps=64, batch_size=64, n_epochs=2, net_arch=(16, 16),
+                 vf_arch=(16, 16), checkpoint_every=256)
 
 
 def _params(model: object) -> list[torch.Tensor]:
@@ -178,7 +178,8 @@ def test_cli_trains_and_resumes(tmp_path: Path) -> None:
     common = ["--no-progress", "--n-envs", "2", "--n-steps", "64", "--batch-size", "64",
               "--n-epochs", "1", "--net-arch", "8", "--vf-arch", "8"]
     assert main(["--out", str(run), "--total-steps", "128", "--checkpoint-every", "128",
-                 "--env-kwargs", json.dumps(ENV_KWARGS), *common]) == 0
+                 "--env", "DualRotorSeal-v0", "--env-kwargs", json.dumps(ENV_KWARGS),
+                 *common]) == 0
     cfg = json.loads((run / CONFIG_FILE).read_text())
     assert cfg["net_arch"] == [8] and cfg["env_kwargs"] == ENV_KWARGS
     assert main(["--resume", str(run), "--total-steps", "256", "--no-progress"]) == 0

@@ -151,7 +151,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                  n_modes: int = 60, sensor_noise: float = 0.0, observe_velocity: bool = False,
                  observe_action: bool = False, w_nonsync: float = 1.0, w_total: float = 0.1,
                  w_effort: float = 0.01, rub_clearance: float = 5e-5,
-                 divergence_limit: float = 1e-2, perturbation: float = 1e-7,
+                 divergence_limit: float = 1e-2, perturbation: Value = 1e-7,
                  track_tau: float = 0.02, seal_n_uniform: int = 8,
                  render_mode: str | None = None, system: RotorSystem | None = None) -> None:
         if split is not None and split not in SPLITS:
