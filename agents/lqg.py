@@ -3,9 +3,9 @@
 The estimator sees exactly what an RL agent sees: the sensed support displacements in the
 observation (``obs[:n_s] * env.displacement_scale`` m, with the env's sensor noise). Its
 model is the nominal design model (:func:`agents._design.design_model`, seal linearised
-at the prior parameters) augmented with an **internal model of the unbalance**: per sensor channel, a
-harmonic oscillator at each known spin frequency (``w_op`` LP and HP, rad/s) added to the
-measurement, ``y = C x + d_LP + d_HP + v``. The 1x LP / 1x HP unbalance response is a
+at the prior parameters) augmented with an **internal model of the unbalance**: per sensor
+channel, a harmonic oscillator at each known spin frequency (``w_op`` LP and HP, rad/s)
+added to the measurement, ``y = C x + d_LP + d_HP + v``. The 1x LP / 1x HP unbalance response is a
 disturbance outside the linear model; without these states the filter would attribute it
 to the rotor modes and the LQR would spend its force fighting the synchronous response
 instead of the self-excited mode. With them the estimate ``x_hat`` is the non-synchronous
