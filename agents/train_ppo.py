@@ -51,6 +51,7 @@ import importlib.util
 import json
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -85,7 +86,8 @@ TUNED: dict[str, dict[str, Any]] = {
                          "n_epochs": 10, "gamma": 0.995, "gae_lambda": 0.95,
                          "log_std_init": -4.5},
     "DualRotorSeal-v0": {"env_kwargs": V0_ENV_KWARGS, "action_scale": 0.1,
-                         "learning_rate": 1e-4, "n_steps": 512, "batch_size": 1024,
+                         "learning_rate": 1e-4, "lr_schedule": "constant",
+                         "n_steps": 512, "batch_size": 1024,
                          "n_epochs": 5, "gamma": 0.998, "gae_lambda": 0.99,
                          "log_std_init": -3.5},
 }
@@ -113,7 +115,12 @@ class PPOConfig:
     action_scale : float
         Env action = policy action * ``action_scale``, in (0, 1] (default 1; v0: 0.1).
     learning_rate : float
-        Adam step size (default 1e-3; v0: 1e-4), > 0.
+        Adam step size (default 1e-3; v0: 1e-4), > 0: the initial one.
+    lr_schedule : {"linear", "constant"}
+        ``"linear"`` (default; v0: constant): the step decays linearly to 0 over
+        ``total_timesteps`` (SB3's progress-remaining schedule), so that the policy at the end
+        of a run is the settled one (at a constant 1e-3 a v1 run's policy at 1 M steps was
+        worse than at 0.5 M).
     n_steps : int
         Rollout length per env per update (default 256; v0: 512); ``n_steps * n_envs``
         samples.
@@ -159,6 +166,7 @@ class PPOConfig:
     n_envs: int = 16
     action_scale: float = 1.0
     learning_rate: float = 1e-3
+    lr_schedule: str = "linear"
     n_steps: int = 256
     batch_size: int = 1024
     n_epochs: int = 10
@@ -204,6 +212,9 @@ class PPOConfig:
             if any(isinstance(n, bool) or int(n) != n or n < 1 for n in arch):
                 raise ValueError(f"{name} must be positive integer layer sizes, got {arch!r}")
             object.__setattr__(self, name, tuple(int(n) for n in arch))
+        if self.lr_schedule not in ("linear", "constant"):
+            raise ValueError(f"lr_schedule must be 'linear' or 'constant', got "
+                             f"{self.lr_schedule!r}")
         if not isinstance(self.env_kwargs, dict):
             raise ValueError(f"env_kwargs must be a dict, got {self.env_kwargs!r}")
         try:
@@ -229,9 +240,12 @@ class PPOConfig:
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> PPOConfig:
         """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored;
-        layer-size lists become tuples in :meth:`__post_init__`)."""
+        layer-size lists become tuples in :meth:`__post_init__`; a config without
+        ``lr_schedule`` predates it and trained at a constant step)."""
         names = {f.name for f in dataclasses.fields(cls)}
-        return cls(**{k: v for k, v in data.items() if k in names})
+        kw = {k: v for k, v in data.items() if k in names}
+        kw.setdefault("lr_schedule", "constant")  # configs from before the option
+        return cls(**kw)
 
 
 class ActionScaleVecEnv(VecEnvWrapper):
@@ -256,6 +270,14 @@ class ActionScaleVecEnv(VecEnvWrapper):
     def reset(self) -> Any:
         """The wrapped env's reset."""
         return self.venv.reset()
+
+
+def _schedule(cfg: PPOConfig) -> float | Callable[[float], float]:
+    """SB3's learning rate: a constant or ``lr * progress_remaining`` (1 -> 0)."""
+    lr = float(cfg.learning_rate)
+    if cfg.lr_schedule == "constant":
+        return lr
+    return lambda progress_remaining: lr * progress_remaining
 
 
 def make_venv(cfg: PPOConfig) -> VecEnv:
@@ -437,7 +459,7 @@ def train(cfg: PPOConfig | None, out: str | Path, *, resume: bool = False,
     else:
         env = VecNormalize(venv, norm_obs=True, norm_reward=cfg.norm_reward,
                            clip_obs=cfg.clip_obs, gamma=cfg.gamma)
-        model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps,
+        model = PPO("MlpPolicy", env, learning_rate=_schedule(cfg), n_steps=cfg.n_steps,
                     batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
                     gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
                     ent_coef=cfg.ent_coef, vf_coef=cfg.vf_coef,

@@ -5,8 +5,8 @@
 observation: its velocity entries when the env has ``observe_velocity`` (unscaled by the
 env's ``velocity_scale``; displacements by its ``displacement_scale``), else the backward
 difference of the displacement observations, ``(y_k - y_k-1) / control_dt`` (the state is
-the previous displacement observation; the first step of an episode has zero velocity). The action is
-``F / force_limit``, clipped to [-1, 1] (saturation at ``force_limit`` N).
+the previous displacement observation; the first step of an episode has zero velocity).
+The action is ``F / force_limit``, clipped to [-1, 1] (saturation at ``force_limit`` N).
 
 The default gain :data:`DEFAULT_GAIN` comes from :func:`tune_gain` (run
 ``python -m agents.velocity``): a sweep of ``c`` on the default unstable seal (k_s 5e7 N/m,
