@@ -1,12 +1,14 @@
-"""Benchmark figure: uncontrolled vs LQG vs PPO on the unstable seal (k_s 5e7, mu 0.3, N0 50).
+"""Benchmark figure: uncontrolled vs static gain, LQG, PPO on the unstable seal.
 
-Run: ``python experiments/benchmark/figure.py [--seed 0] [--seconds 4] [--out DIR]``
-(``run.py`` calls :func:`make_figure` too). One episode per controller on
-``DualRotorSeal-v0`` with its default seal (k_s 5e7 N/m, mu 0.3, N0 50 N: the fan's forward
-mode grows at ~4 1/s uncontrolled), reset with the first published evaluation seed of
-``--seed`` (:func:`agents.evaluate.episode_seeds`), the same episode for every controller,
-``--seconds`` long (default 4 s, four times the benchmark's episodes: long enough for the
-uncontrolled vibration to grow from its 0.1 um perturbation to its limit cycle). Panels:
+Run: ``python experiments/benchmark/figure.py [--env ID] [--seed 0] [--seconds 4] [--out
+DIR]`` (``run.py`` calls :func:`make_figure` too). One episode per controller
+(:data:`common.FIGURE_AGENTS`: v1 uncontrolled, static gain, LQG, PPO; v0 without the static
+gain) on ``--env`` (default ``DualRotorSeal-v1``) with its default seal (k_s 5e7 N/m, mu
+0.3, N0 50 N: the fan's forward mode grows at ~4 1/s uncontrolled), reset with the first
+published evaluation seed of ``--seed`` (:func:`agents.evaluate.episode_seeds`), the same
+episode for every controller, ``--seconds`` long (default 4 s, four times the benchmark's
+episodes: long enough for the uncontrolled vibration to grow from its 0.1 um perturbation to
+its limit cycle). Panels:
 
 - top: the orbit of support 2# (true displacement, um) over the whole episode (thin grey)
   and its last 0.2 s (thick), one panel per controller, each on its own scale (the title
@@ -20,44 +22,49 @@ uncontrolled vibration to grow from its 0.1 um perturbation to its limit cycle).
 Log-scale curves are floored at 1e-9 um (a residual suppressed to rounding level).
 
 Controllers that cannot be made (not yet implemented, no shipped policy) are left out and
-named in the figure's title. Writes ``benchmark_unstable.png`` in ``--out`` (default
-``experiments/benchmark/figures``).
+named in the figure's title. Writes ``benchmark_unstable.png`` in ``--out`` (default: the
+env's ``figures/`` folder, ``experiments/benchmark/v1/figures`` for v1,
+``experiments/benchmark/figures`` for v0).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import DEFAULT_ENV, FIGURE_AGENTS, check_env, default_env_kwargs, out_dir
+
 from agents.evaluate import GROWTH_WINDOW_S, EpisodeTrace, episode_metrics, episode_seeds, rollout
 from dualrotor_gym.analysis.spectra import amplitude_spectrum
 
-HERE = Path(__file__).resolve().parent
-FIGURES = HERE / "figures"
-ENV_ID = "DualRotorSeal-v0"
-FIGURE_AGENTS = ("zero", "lqg", "ppo")
-LABELS = {"zero": "uncontrolled", "lqg": "LQG", "ppo": "PPO (shipped)"}
+LABELS = {"zero": "uncontrolled", "lqg": "LQG", "ppo": "PPO (shipped)",
+          "static": "static gain", "velocity": "velocity feedback"}
 ORBIT_TAIL_S = 0.2  # s: the thick part of each orbit
 SECONDS = 4.0  # s: episode length of the figure
 
 
 def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
-           agents: Sequence[str] = FIGURE_AGENTS
+           agents: Sequence[str] | None = None, env_id: str = DEFAULT_ENV
            ) -> tuple[dict[str, EpisodeTrace], dict[str, str], dict[str, float]]:
-    """One episode of ``seconds`` s per agent on the unstable default case; also the
-    agents left out (name -> reason) and the 1x LP / 1x HP frequencies (Hz)."""
+    """One episode of ``seconds`` s per agent (default: the env's
+    :data:`common.FIGURE_AGENTS`) on the env's default (unstable) case; also the agents
+    left out (name -> reason) and the 1x LP / 1x HP frequencies (Hz)."""
+    agents = FIGURE_AGENTS[env_id] if agents is None else agents
     import gymnasium as gym
 
     import dualrotor_gym  # noqa: F401  (registers the envs)
     from agents import make_agent
 
     s0 = episode_seeds(seed, 1)[0]
-    probe = gym.make(ENV_ID, **dict(env_kwargs))
+    probe = gym.make(env_id, **dict(env_kwargs))
     u: Any = probe.unwrapped
     steps = max(1, round(seconds / u.control_dt))
     orders = {"1x LP": u.w_op[0] / (2 * np.pi), "1x HP": u.w_op[1] / (2 * np.pi)}
@@ -65,7 +72,7 @@ def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
     out: dict[str, EpisodeTrace] = {}
     missing: dict[str, str] = {}
     for name in agents:
-        env = gym.make(ENV_ID, max_episode_steps=steps, **dict(env_kwargs))
+        env = gym.make(env_id, max_episode_steps=steps, **dict(env_kwargs))
         try:
             agent = make_agent(name, env)
             out[name] = rollout(env, agent, s0, deterministic=True)
@@ -87,7 +94,7 @@ def _windowed_rms(tr: EpisodeTrace) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int,
-         orders: Mapping[str, float] | None = None) -> Any:
+         orders: Mapping[str, float] | None = None, env_id: str = DEFAULT_ENV) -> Any:
     """The figure (module notes) of the traces ``tr`` (agent name -> trace); ``orders``
     (label -> Hz) are marked on the spectra."""
     import matplotlib
@@ -142,9 +149,9 @@ def plot(tr: Mapping[str, EpisodeTrace], missing: Mapping[str, str], seed: int,
     ax.set(xlabel="time (s)", ylabel="non-synchronous RMS (um)",
            title=f"self-excited vibration ({GROWTH_WINDOW_S:g} s windows)")
     ax.legend(fontsize=8)
-    title = (f"{ENV_ID}, unstable seal k_s 5e7 N/m, mu 0.3, N0 50 N; episode seed "
+    title = (f"{env_id}, unstable seal k_s 5e7 N/m, mu 0.3, N0 50 N; episode seed "
              f"{episode_seeds(seed, 1)[0]}, up to {max(t.t[-1] for t in tr.values()):.1f} s"
-             if tr else f"{ENV_ID}: no controller could be run")
+             if tr else f"{env_id}: no controller could be run")
     if missing:
         title += "".join(f"\nnot shown: {k} ({v[:110]})" for k, v in missing.items())
     fig.suptitle(title, fontsize=10)
@@ -169,14 +176,17 @@ def summary(tr: Mapping[str, EpisodeTrace]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def make_figure(env_kwargs: Mapping[str, Any], seed: int = 0, out: Path = FIGURES,
-                seconds: float = SECONDS) -> tuple[Path, dict[str, str], dict[str, Any]]:
-    """Run the episodes, draw and save the figure; returns its path, the agents left
-    out (name -> reason) and :func:`summary` of the episodes."""
+def make_figure(env_kwargs: Mapping[str, Any], seed: int = 0, out: Path | None = None,
+                seconds: float = SECONDS, env_id: str = DEFAULT_ENV
+                ) -> tuple[Path, dict[str, str], dict[str, Any]]:
+    """Run the episodes, draw and save the figure (in ``out``, default the env's
+    ``figures/`` folder); returns its path, the agents left out (name -> reason) and
+    :func:`summary` of the episodes."""
     import matplotlib.pyplot as plt
 
-    tr, missing, orders = traces(env_kwargs, seed, seconds)
-    fig = plot(tr, missing, seed, orders)
+    out = out_dir(env_id) / "figures" if out is None else out
+    tr, missing, orders = traces(env_kwargs, seed, seconds, env_id=env_id)
+    fig = plot(tr, missing, seed, orders, env_id)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "benchmark_unstable.png"
     fig.savefig(path, dpi=120)
@@ -186,22 +196,23 @@ def make_figure(env_kwargs: Mapping[str, Any], seed: int = 0, out: Path = FIGURE
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--env", default=DEFAULT_ENV, help="env id (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="protocol seed (default 0)")
     p.add_argument("--env-kwargs", default=None,
                    help="env kwargs as JSON (default: run.py's, the shipped PPO's "
                         "observations)")
     p.add_argument("--seconds", type=float, default=SECONDS, help="episode length, s")
-    p.add_argument("--out", type=Path, default=FIGURES)
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default: the env's figures/ folder)")
     args = p.parse_args(argv)
+    env_id = check_env(args.env)
     if args.env_kwargs is None:
-        from run import default_env_kwargs
-
-        env_kwargs = default_env_kwargs()[0]
+        env_kwargs = default_env_kwargs(env_id)[0]
     else:
         import json
 
         env_kwargs = json.loads(args.env_kwargs)
-    path, missing, _ = make_figure(env_kwargs, args.seed, args.out, args.seconds)
+    path, missing, _ = make_figure(env_kwargs, args.seed, args.out, args.seconds, env_id)
     print(f"wrote {path}" + (f" (left out: {', '.join(missing)})" if missing else ""))
     return 0
 

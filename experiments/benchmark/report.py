@@ -1,10 +1,11 @@
 """The markdown report (``results.md``) of a benchmark document written by ``run.py``.
 
 Everything in it is computed from the document: the tables (per case, one row per agent),
-the agents that could not be evaluated, and the checks the project promises (issue 5):
-uncontrolled growth in the unstable case, LQG's non-synchronous vibration against 0.2x the
-uncontrolled level, PPO against velocity feedback with the episodes (seal parameters) where
-PPO does worse.
+the agents that could not be evaluated, and the checks the project promises (issue 5, and
+for v1 issue 11): uncontrolled growth in the default unstable case, LQG's non-synchronous
+vibration against 0.2x the uncontrolled level, PPO against velocity feedback with the
+episodes (seal parameters) where PPO does worse; for v1 also the shipped PPO's bound, the
+paired test-split count, the failure rates and the IQM over training seeds.
 """
 
 from __future__ import annotations
@@ -14,9 +15,17 @@ from typing import Any
 
 UM = 1e6  # m -> um
 LQG_TARGET = 0.2  # the issue's bound: LQG non-synchronous RMS <= 0.2x uncontrolled
+V1 = "DualRotorSeal-v1"
 CASE_TITLES = {"unstable": "Unstable default seal (k_s 5e7 N/m, mu 0.3, N0 50 N)",
+               "default": "Default case: unstable seal (k_s 5e7 N/m, mu 0.3, N0 50 N)",
                "train": "split=train (k_s 2e7-4e7 N/m, mu 0.2-0.35)",
                "test": "split=test (k_s 4.5e7-7e7 N/m, mu 0.38-0.5)"}
+#: v1's splits (dualrotor_gym.envs.params.SPLITS_V1)
+CASE_TITLES_V1 = {**CASE_TITLES,
+                  "train": "split=train (k_s 1e7-6e7 N/m, mu 0.15-0.36: stable and unstable)",
+                  "test": "split=test (k_s 1e7-7e7 N/m, mu 0.38-0.5: stable and more unstable)"}
+#: the bounds of issue 11 that the v1 report checks (measured, never tuned to pass)
+PPO_TARGET, SEEDS_TARGET, PAIRED_TARGET = 0.2, 0.3, 18
 
 
 def _g(v: Any, scale: float = 1.0, fmt: str = ".3g") -> str:
@@ -58,7 +67,8 @@ def _nonsync(c: Mapping[str, Any] | None) -> float | None:
 def _case_table(doc: Mapping[str, Any], case: str) -> list[str]:
     cells = _cells(doc, case)
     zero_ns = _nonsync(cells.get("zero"))
-    lines = [f"### {CASE_TITLES.get(case, case)}", "", HEADER]
+    titles = CASE_TITLES_V1 if doc["env"] == V1 else CASE_TITLES
+    lines = [f"### {titles.get(case, case)}", "", HEADER]
     for name, c in cells.items():
         if not c["ok"]:
             continue
@@ -80,8 +90,9 @@ def _case_table(doc: Mapping[str, Any], case: str) -> list[str]:
 
 
 def _checks(doc: Mapping[str, Any]) -> list[str]:
-    out = ["## Checks (issue 5)", ""]
-    un = _cells(doc, "unstable")
+    out = ["## Checks (issue 11)" if doc["env"] == V1 else "## Checks (issue 5)", ""]
+    first = next(iter(doc["cases"]))
+    un = _cells(doc, first)
     z = un.get("zero")
     if z and z["ok"]:
         r = z["result"]
@@ -111,7 +122,58 @@ def _checks(doc: Mapping[str, Any]) -> list[str]:
                        "linearly unstable uncontrolled; in a stable one the uncontrolled "
                        "residual is the decaying initial perturbation).")
         out += _ppo_vs_velocity(case, cells)
+    if doc["env"] == V1:
+        out += _v1_checks(doc)
     return [*out, ""]
+
+
+def _v1_checks(doc: Mapping[str, Any]) -> list[str]:
+    """The done-when bounds of issue 11, each stated as met or NOT met."""
+    out = []
+    first = next(iter(doc["cases"]))
+    cells = _cells(doc, first)
+    zn, p = _nonsync(cells.get("zero")), cells.get("ppo")
+    if zn and p and p["ok"]:
+        m = p["result"]["metrics"]
+        ratio, g = m["nonsync_rms_m"]["mean"] / zn, m["growth_rate"]["mean"]
+        ok = "met" if ratio <= PPO_TARGET and g < 0 else "NOT met"
+        out.append(f"- Shipped PPO, {first} case: non-synchronous RMS {ratio:.3g}x "
+                   f"uncontrolled (target <= {PPO_TARGET}x), final growth {g:.3g} 1/s "
+                   f"(target < 0): {ok}.")
+    t = _cells(doc, "test")
+    p, v, lq = t.get("ppo"), t.get("velocity"), t.get("lqg")
+    if p and v and p["ok"] and v["ok"]:
+        pe, ve = p["result"]["per_episode"], v["result"]["per_episode"]
+        n = len(pe["return"])
+        by_ret = sum(1 for a, b in zip(pe["return"], ve["return"], strict=True)
+                     if a is not None and b is not None and a > b)
+        by_ns = sum(1 for a, b in zip(pe["nonsync_rms_m"], ve["nonsync_rms_m"], strict=True)
+                    if a is not None and b is not None and a < b)
+        ok = "met" if by_ret >= PAIRED_TARGET * n / 20 else "NOT met"
+        out.append(f"- Test split, PPO vs velocity feedback: higher return in {by_ret} of {n} "
+                   f"paired episodes (target >= {PAIRED_TARGET} of 20): {ok}; lower "
+                   f"non-synchronous RMS in {by_ns} of {n}.")
+        if lq and lq["ok"]:
+            pf, lf = p["result"]["failure_rate"], lq["result"]["failure_rate"]
+            out.append(f"- Test split failure rate: PPO {pf:.2f}, LQG {lf:.2f} (target: PPO "
+                       f"no worse): {'met' if pf <= lf else 'NOT met'}.")
+    seeds = doc.get("ppo_seeds", {}).get("cases", {}).get(first, {}).get("aggregate", {})
+    r = seeds.get("nonsync_ratio_to_zero")
+    if r and "iqm" in r:
+        tr = doc["ppo_seeds"]["training"]
+        walls = [v["wall_s"] for v in tr["seeds"].values() if "wall_s" in v]
+        ok = "met" if r["iqm"] <= SEEDS_TARGET else "NOT met"
+        out.append(f"- PPO from scratch, {seeds['n_seeds']} seeds x "
+                   f"{tr['config']['total_timesteps']} env steps at the tuned defaults, "
+                   f"{first} case: IQM of the non-synchronous ratio to uncontrolled "
+                   f"{r['iqm']:.3g} [95% CI {r['ci95'][0]:.3g}, {r['ci95'][1]:.3g}] "
+                   f"({r['method']}; per seed "
+                   f"{', '.join(f'{x:.3g}' for x in r['per_seed'])}; target <= "
+                   f"{SEEDS_TARGET}x): {ok}. Training wall time per seed: "
+                   f"{', '.join(f'{w:.0f} s' for w in walls) or 'reused runs'}.")
+    elif r:
+        out.append(f"- PPO seeds' IQM: not computed ({r['error']}).")
+    return out
 
 
 def _ppo_vs_velocity(case: str, cells: Mapping[str, Mapping[str, Any]]) -> list[str]:
@@ -180,18 +242,21 @@ def markdown(doc: Mapping[str, Any]) -> str:
                          for k, v in tr["seeds"].items() if "error" in v)
         walls = ", ".join(f"{v['wall_s']} s" + (" (reused)" if v.get("reused") else "")
                           for v in tr["seeds"].values() if "wall_s" in v)
+        base = ("the tuned defaults otherwise (PPOConfig.tuned" if doc["env"] == V1
+                else "the shipped policy's config otherwise (")
         lines += ["## PPO training seeds", "",
                   f"{len(tr['seeds'])} seeds, {tr['config']['total_timesteps']} env steps "
-                  f"each, the shipped policy's config otherwise (training env kwargs "
+                  f"each, {base}; training env kwargs "
                   f"`{tr['config']['env_kwargs']}`); training + evaluation "
                   f"{ps['wall_s']} s (training per seed: {walls}).{failed}", ""]
     elif ps:
         lines += [f"PPO training seeds: not run ({ps['error']}).", ""]
     if "figure" in doc:
         f = doc["figure"]
-        lines += ["## Figure", "", f"![uncontrolled vs LQG vs PPO]({f['path']})", "",
-                  "Unstable case, first evaluation episode: orbits at 2#, spectra at 2# and "
-                  "3# (last half), windowed non-synchronous RMS."
+        lines += ["## Figure", "", f"![uncontrolled vs controllers]({f['path']})",
+                  "",
+                  "Default unstable case, first evaluation episode: orbits at 2#, spectra at "
+                  "2# and 3# (last half), windowed non-synchronous RMS."
                   + (f" Not shown: {', '.join(f['missing'])}." if f["missing"] else ""), ""]
     m = doc["machine"]
     lines += [f"Wall time {doc['wall_s']} s in all (one BLAS thread; Python {m['python']}, "

@@ -2,9 +2,18 @@
 
 Run from the repository root::
 
-    python experiments/benchmark/run.py            # shipped PPO policy, 20 episodes per cell
+    python experiments/benchmark/run.py            # DualRotorSeal-v1, shipped PPO policy
     python experiments/benchmark/run.py --full     # + PPO trained here over 5 seeds
     python experiments/benchmark/run.py --quick    # smoke run (2 short episodes, no figure)
+    python experiments/benchmark/run.py --env DualRotorSeal-v0 --full --ppo-steps 1000000
+                                                   # the published v0 benchmark
+
+``--env`` picks the env version (:mod:`common`): ``DualRotorSeal-v1`` (default; artefacts
+in ``v1/``: agents zero, velocity, static, lqr, lqg, ppo; cases ``default``, ``train``,
+``test``; the seeds are trained from scratch with the tuned defaults,
+``agents.train_ppo.PPOConfig.tuned``) or ``DualRotorSeal-v0`` (artefacts in this folder, as
+published: case ``unstable`` for the default seal, the seeds with the shipped v0 policy's
+config).
 
 Every cell is :func:`agents.evaluate.evaluate` (docs/evaluation.md) of one agent on one case,
 ``--episodes`` episodes from the protocol seed ``--seed``:
@@ -46,37 +55,10 @@ from typing import Any
 from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import AGENTS, CASES, PRIVILEGED, check_env, default_env_kwargs, out_dir
 from report import markdown
 
 from agents.evaluate import aggregate, evaluate
-
-HERE = Path(__file__).resolve().parent
-ENV_ID = "DualRotorSeal-v0"
-CASES: dict[str, dict[str, Any]] = {"unstable": {}, "train": {"split": "train"},
-                                    "test": {"split": "test"}}
-AGENTS = ("zero", "velocity", "lqr", "lqg", "ppo")
-PRIVILEGED = {"lqr"}
-FALLBACK_ENV_KWARGS: dict[str, Any] = {"observe_velocity": True}
-
-
-def default_env_kwargs() -> tuple[dict[str, Any], str]:
-    """The shipped PPO policy's training env kwargs without those that set the episode
-    distribution (``split`` and the reset parameters k_s, mu, N0, unbalance_scale,
-    perturbation: the cases set those), and where they came from; else
-    :data:`FALLBACK_ENV_KWARGS`."""
-    from dualrotor_gym.envs.seal_env import _RESET_KEYS
-
-    try:
-        from agents.ppo import CONFIG_FILE, SHIPPED_POLICY
-    except ImportError as exc:
-        return dict(FALLBACK_ENV_KWARGS), f"fallback (agents.ppo: {exc})"
-    cfg = SHIPPED_POLICY / CONFIG_FILE
-    if not cfg.is_file():
-        return dict(FALLBACK_ENV_KWARGS), f"fallback (no {cfg.name} in {SHIPPED_POLICY.name})"
-    trained = dict(json.loads(cfg.read_text()).get("env_kwargs", {}))
-    kw = {k: v for k, v in trained.items() if k not in {"split", *_RESET_KEYS}}
-    return kw, (f"the shipped PPO policy's ({SHIPPED_POLICY.name}/{CONFIG_FILE}) without its "
-                f"episode distribution {sorted(set(trained) - set(kw))}")
 
 
 def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Namespace,
@@ -86,10 +68,11 @@ def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Names
     evaluation itself uses ``agent``)."""
     label = label or agent
     t0 = time.perf_counter()
-    kw = {**env_kwargs, **{k: v for k, v in CASES[case].items() if k != "split"}}
+    cases = CASES[args.env]
+    kw = {**env_kwargs, **{k: v for k, v in cases[case].items() if k != "split"}}
     try:
-        res = evaluate(ENV_ID, agent, args.episodes, seed=args.seed,
-                       split=CASES[case].get("split"), env_kwargs=kw,
+        res = evaluate(args.env, agent, args.episodes, seed=args.seed,
+                       split=cases[case].get("split"), env_kwargs=kw,
                        progress=not args.no_progress,
                        max_episode_steps=args.max_episode_steps)
     except (ImportError, FileNotFoundError, ValueError) as exc:
@@ -105,16 +88,19 @@ def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Names
 
 def train_ppo_seeds(args: argparse.Namespace, root: Path) -> tuple[list[Path], dict[str, Any]]:
     """Train (or reuse, if already trained to the same length) PPO at seeds
-    ``0..ppo_seeds-1`` with the shipped policy's config; returns the run directories and
-    the training record (config, wall time per seed)."""
+    ``0..ppo_seeds-1``: v1 from scratch with the tuned defaults (``PPOConfig.tuned``), v0
+    with the shipped v0 policy's config; returns the run directories and the training
+    record (config, wall time per seed)."""
     import dataclasses
 
-    from agents.ppo import CONFIG_FILE, MODEL_FILE, SHIPPED_POLICY
+    from agents.ppo import CONFIG_FILE, MODEL_FILE, SHIPPED_POLICIES
     from agents.train_ppo import PPOConfig, train
 
-    shipped = SHIPPED_POLICY / CONFIG_FILE
-    base = (PPOConfig.from_json(json.loads(shipped.read_text())) if shipped.is_file()
-            else PPOConfig())
+    shipped = SHIPPED_POLICIES[args.env] / CONFIG_FILE
+    if args.env == "DualRotorSeal-v0" and shipped.is_file():
+        base = PPOConfig.from_json(json.loads(shipped.read_text()))
+    else:
+        base = PPOConfig.tuned(args.env)
     if args.ppo_steps is not None:
         base = dataclasses.replace(base, total_timesteps=args.ppo_steps)
     dirs, record = [], {"config": base.to_json(), "seeds": {}}
@@ -144,30 +130,58 @@ def train_ppo_seeds(args: argparse.Namespace, root: Path) -> tuple[list[Path], d
     return dirs, record
 
 
-def seed_aggregate(cells: list[dict[str, Any]]) -> dict[str, Any]:
+def seed_aggregate(cells: list[dict[str, Any]], zero: dict[str, Any] | None
+                   ) -> dict[str, Any]:
     """Across training seeds: each metric's per-seed means aggregated (mean, std, IQM and
-    bootstrap CI over seeds), and the mean failure rate."""
+    bootstrap CI over seeds), the mean failure rate, and (with the uncontrolled cell
+    ``zero`` of the same episodes) the seeds' non-synchronous RMS relative to it,
+    aggregated as rliable does (:func:`rliable_iqm`)."""
     docs = [c["result"] for c in cells if c["ok"]]
     if not docs:
         return {}
     metrics = {k: aggregate([d["metrics"][k]["mean"] for d in docs
                              if d["metrics"][k]["mean"] is not None])
                for k in docs[0]["metrics"]}
-    return {"metrics": metrics, "failure_rate": sum(d["failure_rate"] for d in docs)
-            / len(docs), "n_seeds": len(docs),
-            "episodes": docs[0]["episodes"]}
+    out: dict[str, Any] = {"metrics": metrics, "failure_rate": sum(d["failure_rate"]
+                                                                  for d in docs) / len(docs),
+                           "n_seeds": len(docs), "episodes": docs[0]["episodes"]}
+    if zero is not None and zero.get("ok"):
+        z = zero["result"]["metrics"]["nonsync_rms_m"]["mean"]
+        ratios = [d["metrics"]["nonsync_rms_m"]["mean"] / z for d in docs]
+        out["nonsync_ratio_to_zero"] = {"per_seed": ratios, **rliable_iqm(ratios)}
+    return out
+
+
+def rliable_iqm(scores: list[float], reps: int = 2000) -> dict[str, Any]:
+    """IQM across runs with its 95% stratified-bootstrap CI, by rliable
+    (``rliable.library.get_interval_estimates``, one task, ``reps`` resamples; seeded);
+    ``{"error": ...}`` when rliable is not installed (``pip install -e '.[bench]'``)."""
+    try:
+        import numpy as np
+        from rliable import library as rly
+        from rliable import metrics as rlm
+    except ImportError as exc:
+        return {"error": f"ImportError: {exc}"}
+    arr = np.asarray(scores, dtype=float).reshape(-1, 1)  # (runs, tasks)
+    point, ci = rly.get_interval_estimates(
+        {"ppo": arr}, lambda x: np.array([rlm.aggregate_iqm(x)]), reps=reps,
+        random_state=np.random.RandomState(0))
+    return {"iqm": float(point["ppo"][0]), "ci95": [float(ci["ppo"][0, 0]),
+                                                    float(ci["ppo"][1, 0])],
+            "method": f"rliable {reps}-resample stratified bootstrap, 95% percentile CI"}
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     t_all = time.perf_counter()
-    env_kwargs, source = default_env_kwargs()
+    env_kwargs, source = default_env_kwargs(args.env)
     if args.env_kwargs is not None:
         env_kwargs, source = json.loads(args.env_kwargs), "--env-kwargs"
-    cells = [cell(a, c, env_kwargs, args) for c in CASES for a in AGENTS]
+    cases, agents = CASES[args.env], AGENTS[args.env]
+    cells = [cell(a, c, env_kwargs, args) for c in cases for a in agents]
     doc: dict[str, Any] = {
-        "env": ENV_ID, "episodes": args.episodes, "seed": args.seed,
+        "env": args.env, "episodes": args.episodes, "seed": args.seed,
         "max_episode_steps": args.max_episode_steps, "env_kwargs": env_kwargs,
-        "env_kwargs_source": source, "cases": CASES, "agents": list(AGENTS),
+        "env_kwargs_source": source, "cases": cases, "agents": list(agents),
         "privileged": sorted(PRIVILEGED), "mode": "quick" if args.quick else (
             "full" if args.full else "default"),
         "machine": {"python": platform.python_version(), "platform": platform.platform(),
@@ -181,10 +195,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             doc["ppo_seeds"] = {"error": f"ImportError: {exc}"}
         else:
             per_case = {}
-            for c in CASES:
+            for c in cases:
                 seed_cells = [cell(f"ppo:{d}", c, env_kwargs, args, label=f"ppo:{d.name}")
                               for d in dirs]
-                per_case[c] = {"cells": seed_cells, "aggregate": seed_aggregate(seed_cells)}
+                zero = next((x for x in cells if x["case"] == c and x["agent"] == "zero"),
+                            None)
+                per_case[c] = {"cells": seed_cells,
+                               "aggregate": seed_aggregate(seed_cells, zero)}
             doc["ppo_seeds"] = {"training": record, "cases": per_case,
                                 "wall_s": round(time.perf_counter() - t0, 1)}
     if not args.no_figure:
@@ -192,7 +209,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
         t0 = time.perf_counter()
         path, missing, episodes = make_figure(env_kwargs, args.seed,
-                                              Path(args.out) / "figures", args.figure_seconds)
+                                              Path(args.out) / "figures", args.figure_seconds,
+                                              args.env)
         doc["figure"] = {"path": str(path.relative_to(Path(args.out))), "missing": missing,
                          "seconds": args.figure_seconds, "episodes": episodes,
                          "wall_s": round(time.perf_counter() - t0, 1)}
@@ -202,6 +220,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--env", default="DualRotorSeal-v1",
+                   help="env version (default %(default)s; DualRotorSeal-v0: the published "
+                        "v0 benchmark)")
     p.add_argument("--episodes", type=int, default=20, help="episodes per cell (default 20)")
     p.add_argument("--seed", type=int, default=0, help="protocol seed (default 0)")
     p.add_argument("--max-episode-steps", type=int, default=None,
@@ -213,7 +234,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--full", action="store_true", help="also train PPO at --ppo-seeds seeds")
     p.add_argument("--ppo-seeds", type=int, default=5, help="training seeds (default 5)")
     p.add_argument("--ppo-steps", type=int, default=None,
-                   help="training env steps per seed (default: the shipped policy's)")
+                   help="training env steps per seed (default: the tuned config's for v1, "
+                        "the shipped policy's for v0)")
     p.add_argument("--ppo-dir", default=None,
                    help="where the seeds' runs go (default: OUT/ppo_runs; reused if complete)")
     p.add_argument("--retrain", action="store_true", help="retrain even complete runs")
@@ -222,12 +244,14 @@ def _parser() -> argparse.ArgumentParser:
                    help="episode length of the figure, s (default 4)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--out", default=None,
-                   help="output folder (default: this folder; --quick: a temporary one)")
+                   help="output folder (default: v1/ for v1, this folder for v0; --quick: a "
+                        "temporary one)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    check_env(args.env)
     if args.quick:
         args.episodes = min(args.episodes, 2)
         args.max_episode_steps = args.max_episode_steps or 200
@@ -235,7 +259,8 @@ def main(argv: list[str] | None = None) -> int:
         args.ppo_seeds = min(args.ppo_seeds, 2)
         args.ppo_steps = args.ppo_steps or 2048
     if args.out is None:
-        args.out = (tempfile.mkdtemp(prefix="dualrotor_bench_") if args.quick else str(HERE))
+        args.out = (tempfile.mkdtemp(prefix="dualrotor_bench_") if args.quick
+                    else str(out_dir(args.env)))
     if args.ppo_dir is None:
         args.ppo_dir = str(Path(args.out) / "ppo_runs")
     if args.episodes < 1 or args.ppo_seeds < 1:
