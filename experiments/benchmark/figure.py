@@ -2,7 +2,7 @@
 
 Run: ``python experiments/benchmark/figure.py [--env ID] [--seed 0] [--seconds 4] [--out
 DIR]`` (``run.py`` calls :func:`make_figure` too). One episode per controller
-(:data:`common.FIGURE_AGENTS`: v1 uncontrolled, static gain, LQG, PPO; v0 without the static
+(:data:`bench_common.FIGURE_AGENTS`: v1 uncontrolled, static gain, LQG, PPO; v0 without the static
 gain) on ``--env`` (default ``DualRotorSeal-v1``) with its default seal (k_s 5e7 N/m, mu
 0.3, N0 50 N: the fan's forward mode grows at ~4 1/s uncontrolled), reset with the first
 published evaluation seed of ``--seed`` (:func:`agents.evaluate.episode_seeds`), the same
@@ -40,7 +40,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import DEFAULT_ENV, FIGURE_AGENTS, check_env, default_env_kwargs, out_dir
+from bench_common import DEFAULT_ENV, FIGURE_AGENTS, check_env, default_env_kwargs, out_dir
 
 from agents.evaluate import GROWTH_WINDOW_S, EpisodeTrace, episode_metrics, episode_seeds, rollout
 from dualrotor_gym.analysis.spectra import amplitude_spectrum
@@ -55,7 +55,7 @@ def traces(env_kwargs: Mapping[str, Any], seed: int, seconds: float = SECONDS,
            agents: Sequence[str] | None = None, env_id: str = DEFAULT_ENV
            ) -> tuple[dict[str, EpisodeTrace], dict[str, str], dict[str, float]]:
     """One episode of ``seconds`` s per agent (default: the env's
-    :data:`common.FIGURE_AGENTS`) on the env's default (unstable) case; also the agents
+    :data:`bench_common.FIGURE_AGENTS`) on the env's default (unstable) case; also the agents
     left out (name -> reason) and the 1x LP / 1x HP frequencies (Hz)."""
     agents = FIGURE_AGENTS[env_id] if agents is None else agents
     import gymnasium as gym

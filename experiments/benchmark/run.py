@@ -8,7 +8,7 @@ Run from the repository root::
     python experiments/benchmark/run.py --env DualRotorSeal-v0 --full --ppo-steps 1000000
                                                    # the published v0 benchmark
 
-``--env`` picks the env version (:mod:`common`): ``DualRotorSeal-v1`` (default; artefacts
+``--env`` picks the env version (:mod:`bench_common`): ``DualRotorSeal-v1`` (default; artefacts
 in ``v1/``: agents zero, velocity, static, lqr, lqg, ppo; cases ``default``, ``train``,
 ``test``; the seeds are trained from scratch with the tuned defaults,
 ``agents.train_ppo.PPOConfig.tuned``) or ``DualRotorSeal-v0`` (artefacts in this folder, as
@@ -55,7 +55,7 @@ from typing import Any
 from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import AGENTS, CASES, PRIVILEGED, check_env, default_env_kwargs, out_dir
+from bench_common import AGENTS, CASES, PRIVILEGED, check_env, default_env_kwargs, out_dir
 from report import markdown
 
 from agents.evaluate import aggregate, evaluate
