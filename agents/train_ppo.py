@@ -82,7 +82,7 @@ V0_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
 #: its own)
 TUNED: dict[str, dict[str, Any]] = {
     "DualRotorSeal-v1": {"env_kwargs": DEFAULT_ENV_KWARGS, "action_scale": 1.0,
-                         "learning_rate": 1e-3, "n_steps": 256, "batch_size": 1024,
+                         "learning_rate": 5e-4, "n_steps": 256, "batch_size": 1024,
                          "n_epochs": 10, "gamma": 0.995, "gae_lambda": 0.95,
                          "log_std_init": -4.5},
     "DualRotorSeal-v0": {"env_kwargs": V0_ENV_KWARGS, "action_scale": 0.1,
@@ -165,7 +165,7 @@ class PPOConfig:
     seed: int = 0
     n_envs: int = 16
     action_scale: float = 1.0
-    learning_rate: float = 1e-3
+    learning_rate: float = 5e-4
     lr_schedule: str = "linear"
     n_steps: int = 256
     batch_size: int = 1024

@@ -110,7 +110,11 @@ def train_ppo_seeds(args: argparse.Namespace, root: Path) -> tuple[list[Path], d
         done = d / CONFIG_FILE
         if (d / MODEL_FILE).is_file() and done.is_file() and not args.retrain:
             prev = json.loads(done.read_text())
-            if (PPOConfig.from_json(prev) == cfg
+            # checkpoints are saved without drawing random numbers: a run saved at other
+            # intervals trained the same parameters
+            same = dataclasses.replace(PPOConfig.from_json(prev),
+                                       checkpoint_every=cfg.checkpoint_every) == cfg
+            if (same
                     and prev.get("result", {}).get("num_timesteps", 0) >= cfg.total_timesteps):
                 dirs.append(d)
                 record["seeds"][str(s)] = {"reused": True, **prev["result"]}
