@@ -1,0 +1,55 @@
+"""Command-line interface: ``dualrotor-gym SUBCOMMAND ...`` (parsing and printing only).
+
+Subcommands
+-----------
+demo      the main job: modal summary and Campbell diagram of the default engine model
+modal     damped modes at one operating point (``--json`` for the machine contract)
+campbell  Campbell diagram along the operating speed ratio (PNG and/or ``--json``)
+simulate  time response with seal and unbalance (``--json`` for the machine contract)
+waterfall steady-state spectra over a speed sweep along the speed ratio (PNG, ``--json``)
+stability linear seal stability over a k_s x mu grid: growth rates and boundary
+evaluate  an agent (zero, velocity, static, lqr, lqg, ppo[:PATH]) on an env with the
+          published evaluation protocol (``agents.evaluate``; needs the repository's
+          ``agents``)
+train     a PPO policy (``agents.train_ppo``, tuned defaults per env)
+
+One module per subcommand group, each adding its own subparsers: :mod:`.modal` (demo,
+modal, campbell), :mod:`.simulate` (simulate, waterfall, stability), :mod:`.agents` (evaluate,
+train); :mod:`._common` holds the shared option types and the seal and unbalance options.
+
+Speeds are given in rpm here (the user-facing unit); the model works in rad/s. Seal
+parameters not given as options come from the rotor file's ``[seal]`` table, else from
+``SEAL_DEFAULTS``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from dualrotor_gym.cli._common import SEAL_DEFAULTS, seal_params, seal_values, unbalances
+from dualrotor_gym.cli.agents import add_parsers as _add_agent_parsers
+from dualrotor_gym.cli.modal import add_parsers as _add_modal_parsers
+from dualrotor_gym.cli.simulate import add_parsers as _add_simulate_parsers
+from dualrotor_gym.errors import ParameterError, SpecError
+
+__all__ = ["SEAL_DEFAULTS", "build_parser", "main", "seal_params", "seal_values",
+           "unbalances"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="dualrotor-gym", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    _add_modal_parsers(sub)  # demo, modal, campbell
+    _add_simulate_parsers(sub)  # simulate, waterfall, stability
+    _add_agent_parsers(sub)  # evaluate, train
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (SpecError, ParameterError, FileNotFoundError, IsADirectoryError) as exc:
+        print(f"dualrotor-gym: error: {exc}", file=sys.stderr)
+        return 2

@@ -1,0 +1,131 @@
+"""What the subcommands share: option types, the seal and unbalance options and their
+resolution against the rotor file, the model loader and the figure writer."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from dualrotor_gym.errors import SpecError
+from dualrotor_gym.fe.assembly import RotorSystem, assemble
+from dualrotor_gym.fe.spec import DEFAULT_SEAL_RADIUS, RotorSystemSpec
+
+if TYPE_CHECKING:
+    from dualrotor_gym.dynamics.excitation import Unbalance
+    from dualrotor_gym.dynamics.seal import SealParams
+
+
+def _system(spec: str | None) -> RotorSystem:
+    return assemble(spec)
+
+
+def _positive_int(text: str) -> int:
+    v = int(text)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
+    return v
+
+
+def _nonneg_int(text: str) -> int:
+    v = int(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
+    return v
+
+
+def _nonneg_float(text: str) -> float:
+    v = float(text)
+    if not np.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return v
+
+
+def _save(fig: Any, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+
+
+def _add_spec_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("spec", nargs="?", help="rotor TOML file (default: shipped engine model)")
+
+
+def _add_speed_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--lp-rpm", type=_nonneg_float, help="LP speed, rpm (default: file's)")
+    p.add_argument("--hp-rpm", type=_nonneg_float, help="HP speed, rpm (default: file's)")
+
+
+# Seal parameters when neither an option nor the rotor file's [seal] table gives one
+# (r_s: the environments' fallback too, model.spec.DEFAULT_SEAL_RADIUS). Keys are SealParams
+# fields; values N/m, N, -, m.
+SEAL_DEFAULTS = {"k_s": 1e7, "N0": 50.0, "mu": 0.3, "r_s": DEFAULT_SEAL_RADIUS}
+_SEAL_OPTION = {"k_s": "k_s", "N0": "n0", "mu": "mu", "r_s": "r_s"}  # field -> args name
+
+
+def seal_values(args: argparse.Namespace, spec: RotorSystemSpec) -> dict[str, float]:
+    """Seal parameters (SealParams field -> value): the option when given, else the rotor
+    file's ``[seal]`` value, else :data:`SEAL_DEFAULTS`. Options a subcommand lacks count
+    as not given."""
+    out = {}
+    for name, opt in _SEAL_OPTION.items():
+        value = getattr(args, opt, None)
+        if value is None and spec.seal is not None:
+            value = getattr(spec.seal, name)
+        out[name] = float(SEAL_DEFAULTS[name] if value is None else value)
+    return out
+
+
+def seal_params(args: argparse.Namespace, spec: RotorSystemSpec) -> SealParams | None:
+    """The seal of a time simulation (see :func:`seal_values`); None when ``k_s`` is 0."""
+    from dualrotor_gym.dynamics.seal import SealParams
+
+    values = seal_values(args, spec)
+    if values["k_s"] == 0.0:
+        return None
+    if spec.seal is None:
+        raise SpecError("--k-s > 0 needs a [seal] node pair in the rotor file (--k-s 0: no "
+                        "seal)")
+    return SealParams(k_s=values["k_s"], N0=values["N0"], mu=values["mu"], r_s=values["r_s"])
+
+
+def unbalances(args: argparse.Namespace, system: RotorSystem) -> list[Unbalance]:
+    """The ``--unbalance-*`` options as Unbalance objects (rotors the model has)."""
+    from dualrotor_gym.dynamics.excitation import Unbalance
+
+    out = []
+    for rotor, node, mag in (("LP", args.unbalance_lp_node, args.unbalance_lp),
+                             ("HP", args.unbalance_hp_node, args.unbalance_hp)):
+        if mag is None or node is None or rotor not in system.rotor_names:
+            continue
+        out.append(Unbalance(rotor, node, mag))
+    return out
+
+
+def _add_seal_options(p: argparse.ArgumentParser, *, k_s: bool = True, mu: bool = True
+                      ) -> None:
+    src = "default: the rotor file's [seal] value, else"
+    if k_s:
+        p.add_argument("--k-s", type=_nonneg_float, default=None,
+                       help=f"seal axial stiffness, N/m, 0: no seal ({src} "
+                            f"{SEAL_DEFAULTS['k_s']:g})")
+    if mu:
+        p.add_argument("--mu", type=_nonneg_float, default=None,
+                       help=f"friction coefficient ({src} {SEAL_DEFAULTS['mu']:g})")
+    p.add_argument("--n0", type=_nonneg_float, default=None,
+                   help=f"seal preload, N ({src} {SEAL_DEFAULTS['N0']:g})")
+    p.add_argument("--r-s", type=_nonneg_float, default=None,
+                   help=f"seal contact radius, m ({src} {SEAL_DEFAULTS['r_s']:g})")
+
+
+def _add_unbalance_options(p: argparse.ArgumentParser) -> None:
+    from dualrotor_gym.dynamics.excitation import DEFAULT_MODEL_UNBALANCE
+
+    (_, lp_node, lp_mag), (_, hp_node, hp_mag) = DEFAULT_MODEL_UNBALANCE
+    p.add_argument("--unbalance-lp", type=_nonneg_float, default=lp_mag,
+                   help="LP unbalance, kg m (default: G2.5 on the 42 kg fan)")
+    p.add_argument("--unbalance-lp-node", type=int, default=lp_node, help="LP unbalance node")
+    p.add_argument("--unbalance-hp", type=_nonneg_float, default=hp_mag,
+                   help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
+    p.add_argument("--unbalance-hp-node", type=int, default=hp_node, help="HP unbalance node")
