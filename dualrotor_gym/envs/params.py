@@ -1,4 +1,5 @@
-"""Episode parameters of the seal environments: fixed values or per-episode ranges, splits.
+"""Episode parameters of the seal environments: fixed values or per-episode ranges, splits;
+the checks of the v0 environment's arguments.
 
 A parameter is a fixed float or a ``(low, high)`` range sampled uniformly per episode (the
 stiffness ``k_s`` log-uniformly: it spans a factor of several). Named splits give disjoint
@@ -82,3 +83,39 @@ def sample(value: Value, rng: np.random.Generator, *, log: bool = False) -> floa
             return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
         return float(rng.uniform(lo, hi))
     return float(value)
+
+
+def episode_ranges(split: str | None, k_s: Value | None, mu: Value | None, N0: Value,
+                   unbalance_scale: Value, perturbation: Value) -> dict[str, Value]:
+    """DualRotorSeal-v0's per-episode parameters (a value or a (low, high) range each),
+    checked; k_s and mu default to the split's ranges, else 5e7 N/m and 0.3."""
+    if split is not None and split not in SPLITS:
+        raise ParameterError(f"split must be one of {sorted(SPLITS)} or None, got {split!r}")
+    rng_k = SPLITS[split].k_s if split else 5e7
+    rng_m = SPLITS[split].mu if split else 0.3
+    return {
+        "k_s": check_value("k_s", rng_k if k_s is None else k_s),
+        "mu": check_value("mu", rng_m if mu is None else mu, positive=False),
+        "N0": check_value("N0", N0),
+        "unbalance_scale": check_value("unbalance_scale", unbalance_scale, positive=False),
+        "perturbation": check_value("perturbation", perturbation, positive=False)}
+
+
+def check_settings(positive: dict[str, float], nonneg: dict[str, float]) -> None:
+    """Raise ParameterError unless every ``positive`` value is finite and > 0 and every
+    ``nonneg`` one finite and >= 0 (checked in that order)."""
+    for name, val in positive.items():
+        if not (np.isfinite(val) and val > 0):
+            raise ParameterError(f"{name} must be finite and > 0, got {val!r}")
+    for name, val in nonneg.items():
+        if not (np.isfinite(val) and val >= 0):
+            raise ParameterError(f"{name} must be finite and >= 0, got {val!r}")
+
+
+def substeps(control_dt: float, dt: float) -> int:
+    """Newmark substeps per control interval; control_dt must be a multiple of dt."""
+    n_sub = round(control_dt / dt)
+    if n_sub < 1 or abs(n_sub * dt - control_dt) > 1e-9 * control_dt:
+        raise ParameterError(f"control_dt = {control_dt:g} s must be a multiple of "
+                             f"dt = {dt:g} s")
+    return n_sub

@@ -15,8 +15,16 @@ from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.dynamics.excitation import DEFAULT_MODEL_UNBALANCE, Unbalance
 from dualrotor_gym.dynamics.reduction import ReducedModel, canonical_modes, reduce_model
 from dualrotor_gym.dynamics.seal import SealParams
+from dualrotor_gym.envs._info import MUTABLE, copied, sum_terms
 from dualrotor_gym.envs._kernels import step as _ek
-from dualrotor_gym.envs.params import SPLITS, Value, check_value, sample
+from dualrotor_gym.envs.params import (
+    Value,
+    check_settings,
+    check_value,
+    episode_ranges,
+    sample,
+    substeps,
+)
 from dualrotor_gym.envs.plant import CONTACT, STATUS, SealPlant
 from dualrotor_gym.envs.render import HumanRenderer, render_rgb
 from dualrotor_gym.errors import ParameterError
@@ -154,30 +162,15 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                  divergence_limit: float = 1e-2, perturbation: Value = 1e-7,
                  track_tau: float = 0.02, seal_n_uniform: int = 8,
                  render_mode: str | None = None, system: RotorSystem | None = None) -> None:
-        if split is not None and split not in SPLITS:
-            raise ParameterError(f"split must be one of {sorted(SPLITS)} or None, got {split!r}")
-        rng_k = SPLITS[split].k_s if split else 5e7
-        rng_m = SPLITS[split].mu if split else 0.3
-        self.ranges: dict[str, Value] = {
-            "k_s": check_value("k_s", rng_k if k_s is None else k_s),
-            "mu": check_value("mu", rng_m if mu is None else mu, positive=False),
-            "N0": check_value("N0", N0),
-            "unbalance_scale": check_value("unbalance_scale", unbalance_scale, positive=False),
-            "perturbation": check_value("perturbation", perturbation, positive=False)}
-        for name, val in (("force_limit", force_limit), ("control_dt", control_dt), ("dt", dt),
-                          ("rub_clearance", rub_clearance), ("track_tau", track_tau),
-                          ("divergence_limit", divergence_limit)):
-            if not (np.isfinite(val) and val > 0):
-                raise ParameterError(f"{name} must be finite and > 0, got {val!r}")
-        for name, val in (("actuator_tau", actuator_tau), ("sensor_noise", sensor_noise),
-                          ("w_nonsync", w_nonsync), ("w_total", w_total),
-                          ("w_effort", w_effort)):
-            if not (np.isfinite(val) and val >= 0):
-                raise ParameterError(f"{name} must be finite and >= 0, got {val!r}")
-        n_sub = round(control_dt / dt)
-        if n_sub < 1 or abs(n_sub * dt - control_dt) > 1e-9 * control_dt:
-            raise ParameterError(f"control_dt = {control_dt:g} s must be a multiple of "
-                                 f"dt = {dt:g} s")
+        self.ranges: dict[str, Value] = episode_ranges(split, k_s, mu, N0, unbalance_scale,
+                                                       perturbation)
+        check_settings(
+            positive={"force_limit": force_limit, "control_dt": control_dt, "dt": dt,
+                      "rub_clearance": rub_clearance, "track_tau": track_tau,
+                      "divergence_limit": divergence_limit},
+            nonneg={"actuator_tau": actuator_tau, "sensor_noise": sensor_noise,
+                    "w_nonsync": w_nonsync, "w_total": w_total, "w_effort": w_effort})
+        n_sub = substeps(control_dt, dt)
         if model not in ("reduced", "full"):
             raise ParameterError(f"model must be 'reduced' or 'full', got {model!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -185,6 +178,28 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                                  f"{self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
         self.seal_n_uniform = int(seal_n_uniform)
+        act, sens = self._build_model(system, actuators, sensors, model, n_modes)
+        self.control_dt, self.dt = float(control_dt), float(dt)
+        self.force_limit, self.actuator_tau = float(force_limit), float(actuator_tau)
+        self.sensor_noise = float(sensor_noise)
+        self.observe_velocity, self.observe_action = bool(observe_velocity), bool(observe_action)
+        self.weights = (float(w_nonsync), float(w_total), float(w_effort))
+        self.rub_clearance = float(rub_clearance)
+        self._plant_args = (n_sub, act, sens, float(track_tau), float(divergence_limit))
+        self._build_plant()
+        self._build_spaces(len(act), len(sens))
+        self._history: list[NDArray[np.float64]] = []
+        self.episode: dict[str, Any] = {}
+        self._done = True
+        self._viewer: HumanRenderer | None = None
+        self._open_viewer()
+
+    # ------------------------------------------------------------------ construction
+    def _build_model(self, system: RotorSystem | None, actuators: Sequence[str],
+                     sensors: Sequence[str], model: str, n_modes: int
+                     ) -> tuple[list[int], list[int]]:
+        """The rotor model, the actuated and sensed supports, the operating speeds and the
+        observation scales; returns the actuator and sensor DOFs."""
         sysm = assemble() if system is None else system
         if sysm.spec.seal is None:
             raise ParameterError("the rotor file marks no seal node pair ([seal] table)")
@@ -205,20 +220,15 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         #: (observe_velocity): OBS_SCALE * wL
         self.displacement_scale = OBS_SCALE
         self.velocity_scale = OBS_SCALE * self.w_op[0]
-        self.control_dt, self.dt = float(control_dt), float(dt)
-        self.force_limit, self.actuator_tau = float(force_limit), float(actuator_tau)
-        self.sensor_noise = float(sensor_noise)
-        self.observe_velocity, self.observe_action = bool(observe_velocity), bool(observe_action)
-        self.weights = (float(w_nonsync), float(w_total), float(w_effort))
-        self.rub_clearance = float(rub_clearance)
-        self._plant_args = (n_sub, act, sens, float(track_tau), float(divergence_limit))
-        self._build_plant()
-        n_a, n_s = len(act), len(sens)
-        self.obs_bound = float(max(10.0, 1.5 * rub_clearance / OBS_SCALE))
+        return act, sens
+
+    def _build_spaces(self, n_a: int, n_s: int) -> None:
+        """The observation and action spaces (see the class docs) and the step buffers."""
+        self.obs_bound = float(max(10.0, 1.5 * self.rub_clearance / OBS_SCALE))
         b = self.obs_bound
-        lo = [-b] * n_s * (2 if observe_velocity else 1) + [0.0, 0.0]
-        hi = [b] * n_s * (2 if observe_velocity else 1) + [2.0, 2.0]
-        if observe_action:
+        lo = [-b] * n_s * (2 if self.observe_velocity else 1) + [0.0, 0.0]
+        hi = [b] * n_s * (2 if self.observe_velocity else 1) + [2.0, 2.0]
+        if self.observe_action:
             lo += [-1.0] * n_a
             hi += [1.0] * n_a
         self.observation_space = spaces.Box(np.array(lo, np.float32), np.array(hi, np.float32),
@@ -230,11 +240,6 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._y_buf = np.zeros(n_s)
         self._speeds = np.array([1.0, 1.0])
         self._prev_action = np.zeros(n_a)
-        self._history: list[NDArray[np.float64]] = []
-        self.episode: dict[str, Any] = {}
-        self._done = True
-        self._viewer: HumanRenderer | None = None
-        self._open_viewer()
 
     # ------------------------------------------------------------------ plumbing
     def _build_plant(self) -> None:
@@ -373,7 +378,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         info["reward_terms"] = terms
         if self._viewer is not None:
             self._viewer.update(self._history, force=terminated)
-        return obs, _sum_terms(terms), terminated, False, info
+        return obs, sum_terms(terms), terminated, False, info
 
     def _reward_terms(self, ok: bool, a: NDArray[np.float64]) -> dict[str, float]:
         """The reward terms of a step (``ok``: it ended with a finite state) with the
@@ -423,8 +428,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         ep = self.episode
         info.update(ep)  # then copies of the mutable entries, in place (same key order)
         for k, v in ep.items():
-            if isinstance(v, _MUTABLE):
-                info[k] = _copied(v)
+            if isinstance(v, MUTABLE):
+                info[k] = copied(v)
         return info
 
     def render(self) -> NDArray[np.uint8] | None:
@@ -442,27 +447,6 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self._viewer is not None:
             self._viewer.close()
         super().close()
-
-
-def _sum_terms(terms: dict[str, float]) -> float:
-    """The reward: the terms added left to right in their order (no leading 0.0)."""
-    vals = iter(terms.values())
-    total = next(vals)
-    for v in vals:
-        total += v
-    return float(total)
-
-
-_MUTABLE = (dict, np.ndarray)  # the info values _copied copies (others are shared as they are)
-
-
-def _copied(value: Any) -> Any:
-    """A copy of an ``info`` value that shares no array or dict with the env's state."""
-    if isinstance(value, np.ndarray):
-        return value.copy()
-    if isinstance(value, dict):
-        return {k: _copied(v) if isinstance(v, _MUTABLE) else v for k, v in value.items()}
-    return value
 
 
 _PLANT_STATE = ("q", "v", "a", "theta", "g", "jac", "jpiv", "jrate", "f_act", "u_cmd", "y", "yd",

@@ -1,0 +1,29 @@
+"""The seal envs' step result helpers: the reward as the sum of its terms, and ``info``
+values copied so that they share nothing with the env's state."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def sum_terms(terms: dict[str, float]) -> float:
+    """The reward: the terms added left to right in their order (no leading 0.0)."""
+    vals = iter(terms.values())
+    total = next(vals)
+    for v in vals:
+        total += v
+    return float(total)
+
+
+MUTABLE = (dict, np.ndarray)  # the info values copied copies (others are shared as they are)
+
+
+def copied(value: Any) -> Any:
+    """A copy of an ``info`` value that shares no array or dict with the env's state."""
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, dict):
+        return {k: copied(v) if isinstance(v, MUTABLE) else v for k, v in value.items()}
+    return value
