@@ -1,0 +1,190 @@
+"""What defines a PPO training run: :class:`PPOConfig` (written to ``config.json``), the
+default env and its kwargs, and the tuned defaults per env (:data:`TUNED`; the study behind
+v1's is in ``docs/v1.md``, the notes in :mod:`agents.train_ppo`). No torch or SB3 here:
+the config is read without them."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: the env a run trains on unless told otherwise
+DEFAULT_ENV_ID = "DualRotorSeal-v1"
+#: DualRotorSeal-v1's training env kwargs: the train split
+DEFAULT_ENV_KWARGS: dict[str, Any] = {"split": "train"}
+#: DualRotorSeal-v0's training env kwargs (see the module notes and agents/ppo.py)
+V0_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
+                                 "perturbation": [1e-7, 1e-6], "observe_velocity": True}
+#: tuned defaults per env id (:meth:`PPOConfig.tuned`); v1's come from the study in
+#: docs/v1.md, v0's are the defaults before v1 (the shipped v0 policy's config.json holds
+#: its own)
+TUNED: dict[str, dict[str, Any]] = {
+    "DualRotorSeal-v1": {"env_kwargs": DEFAULT_ENV_KWARGS, "action_scale": 1.0,
+                         "learning_rate": 1e-3, "n_steps": 256, "batch_size": 1024,
+                         "n_epochs": 10, "gamma": 0.995, "gae_lambda": 0.95,
+                         "log_std_init": -4.5},
+    "DualRotorSeal-v0": {"env_kwargs": V0_ENV_KWARGS, "action_scale": 0.1,
+                         "learning_rate": 1e-4, "lr_schedule": "constant",
+                         "n_steps": 512, "batch_size": 1024,
+                         "n_epochs": 5, "gamma": 0.998, "gae_lambda": 0.99,
+                         "log_std_init": -3.5},
+}
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """Everything that defines a training run (written to ``config.json``).
+
+    Parameters
+    ----------
+    env_id : str
+        Registered env id (default ``"DualRotorSeal-v1"``; it must have a
+        ``vector_entry_point``). The defaults below are v1's tuned ones
+        (:meth:`tuned` gives another env's).
+    env_kwargs : dict
+        Keyword arguments of the env (JSON-serialisable), default
+        :data:`DEFAULT_ENV_KWARGS` (v1's train split; see the module notes).
+    total_timesteps : int
+        Env steps to train for (over all envs), >= 1.
+    seed : int
+        Seed of SB3 and of the envs, >= 0.
+    n_envs : int
+        Parallel envs of the native vector env (default 16).
+    action_scale : float
+        Env action = policy action * ``action_scale``, in (0, 1] (default 1; v0: 0.1).
+    learning_rate : float
+        Adam step size (default 1e-3; v0: 1e-4), > 0: the initial one.
+    lr_schedule : {"linear", "constant"}
+        ``"linear"`` (default; v0: constant): the step decays linearly to 0 over
+        ``total_timesteps`` (SB3's progress-remaining schedule), so that the policy at the end
+        of a run is the settled one (at a constant 1e-3 a v1 run's policy at 1 M steps was
+        worse than at 0.5 M).
+    n_steps : int
+        Rollout length per env per update (default 256; v0: 512); ``n_steps * n_envs``
+        samples.
+    batch_size : int
+        Minibatch size (default 1024).
+    n_epochs : int
+        Passes over each rollout (default 10; v0: 5).
+    gamma : float
+        Discount per step (default 0.995: horizon ~200 steps = 0.1 s, six periods of the
+        59 Hz mode; v0: 0.998), in (0, 1].
+    gae_lambda : float
+        GAE parameter (default 0.95; v0: 0.99), in [0, 1].
+    clip_range : float
+        PPO clip (default 0.2), > 0.
+    ent_coef, vf_coef : float
+        Entropy and value-loss weights (defaults 0, 0.5), >= 0.
+    max_grad_norm : float
+        Gradient clipping norm (default 0.5), > 0.
+    log_std_init : float
+        Initial log std of the Gaussian policy in policy action units (default -4.5: std
+        0.011, i.e. 2.2 N at v1's scale; v0: -3.5 with scale 0.1, 0.6 N).
+    net_arch : tuple of int
+        Hidden layer sizes of the actor (default (64, 64), tanh; ``()``: a linear policy,
+        a static output-feedback gain).
+    vf_arch : tuple of int
+        Hidden layer sizes of the critic, a separate net (default (64, 64)).
+    norm_reward : bool
+        Normalise rewards in ``VecNormalize`` (default True); observations always are.
+    clip_obs : float
+        Clip of the normalised observations (default 10).
+    checkpoint_every : int
+        Save a checkpoint every this many env steps (default 100,000; 0: never).
+    torch_threads : int
+        ``torch.set_num_threads`` (default 1), >= 1.
+    device : str
+        Torch device (default ``"cpu"``).
+    """
+
+    env_id: str = DEFAULT_ENV_ID
+    env_kwargs: dict[str, Any] = field(default_factory=lambda: dict(DEFAULT_ENV_KWARGS))
+    total_timesteps: int = 1_000_000
+    seed: int = 0
+    n_envs: int = 16
+    action_scale: float = 1.0
+    learning_rate: float = 1e-3
+    lr_schedule: str = "linear"
+    n_steps: int = 256
+    batch_size: int = 1024
+    n_epochs: int = 10
+    gamma: float = 0.995
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    log_std_init: float = -4.5
+    net_arch: tuple[int, ...] = (64, 64)
+    vf_arch: tuple[int, ...] = (64, 64)
+    norm_reward: bool = True
+    clip_obs: float = 10.0
+    checkpoint_every: int = 100_000
+    torch_threads: int = 1
+    device: str = "cpu"
+
+    def __post_init__(self) -> None:
+        ints = {"total_timesteps": 1, "seed": 0, "n_envs": 1, "n_steps": 2, "batch_size": 2,
+                "n_epochs": 1, "checkpoint_every": 0, "torch_threads": 1}
+        for name, lo in ints.items():
+            ival = getattr(self, name)
+            if isinstance(ival, bool) or not isinstance(ival, int) or ival < lo:
+                raise ValueError(f"{name} must be an integer >= {lo}, got {ival!r}")
+        for name in ("learning_rate", "clip_range", "max_grad_norm", "clip_obs"):
+            val = float(getattr(self, name))
+            if not (np.isfinite(val) and val > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {val!r}")
+        for name, open_lo in (("gamma", True), ("gae_lambda", False), ("action_scale", True)):
+            val = float(getattr(self, name))
+            if not (np.isfinite(val) and (val > 0 if open_lo else val >= 0) and val <= 1):
+                raise ValueError(f"{name} must be in {'(' if open_lo else '['}0, 1], "
+                                 f"got {val!r}")
+        for name in ("ent_coef", "vf_coef"):
+            val = getattr(self, name)
+            if not (np.isfinite(val) and val >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {val!r}")
+        if not np.isfinite(self.log_std_init):
+            raise ValueError(f"log_std_init must be finite, got {self.log_std_init!r}")
+        for name in ("net_arch", "vf_arch"):
+            arch = getattr(self, name)
+            if any(isinstance(n, bool) or int(n) != n or n < 1 for n in arch):
+                raise ValueError(f"{name} must be positive integer layer sizes, got {arch!r}")
+            object.__setattr__(self, name, tuple(int(n) for n in arch))
+        if self.lr_schedule not in ("linear", "constant"):
+            raise ValueError(f"lr_schedule must be 'linear' or 'constant', got "
+                             f"{self.lr_schedule!r}")
+        if not isinstance(self.env_kwargs, dict):
+            raise ValueError(f"env_kwargs must be a dict, got {self.env_kwargs!r}")
+        try:
+            json.dumps(self.env_kwargs)
+        except TypeError as exc:
+            raise ValueError(f"env_kwargs must be JSON-serialisable: {exc}") from None
+
+    @classmethod
+    def tuned(cls, env_id: str = DEFAULT_ENV_ID, **overrides: Any) -> PPOConfig:
+        """The tuned defaults of ``env_id`` (:data:`TUNED`; an env without an entry gets
+        the class defaults, v1's), then ``overrides``."""
+        base = dict(TUNED.get(env_id, {}))
+        base["env_kwargs"] = dict(base.get("env_kwargs", DEFAULT_ENV_KWARGS))
+        base.update(overrides)
+        return cls(env_id=env_id, **base)
+
+    def to_json(self) -> dict[str, Any]:
+        """The config as a JSON-ready dict (layer sizes as lists)."""
+        d = dataclasses.asdict(self)
+        d["net_arch"], d["vf_arch"] = list(self.net_arch), list(self.vf_arch)
+        return d
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> PPOConfig:
+        """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored;
+        layer-size lists become tuples in :meth:`__post_init__`; a config without
+        ``lr_schedule`` predates it and trained at a constant step)."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        kw = {k: v for k, v in data.items() if k in names}
+        kw.setdefault("lr_schedule", "constant")  # configs from before the option
+        return cls(**kw)
