@@ -174,3 +174,23 @@ def test_stability_text_and_bad_range(capsys: pytest.CaptureFixture[str]) -> Non
     assert "--k-s-range LO must be finite and > 0" in capsys.readouterr().err
     assert main(["stability", "--mu-range", "0", "0.5", "x"]) == 2
     assert "--mu-range takes LO HI N" in capsys.readouterr().err
+
+
+def test_train_passes_every_argument_on(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``train`` hands what follows it, leading options included, to agents.train_ppo."""
+    train_ppo = pytest.importorskip("agents.train_ppo")
+    seen: list[list[str]] = []
+    monkeypatch.setattr(train_ppo, "main", lambda argv: seen.append(argv) or 0)
+    argv = ["--env", "DualRotorSeal-v0", "--net-arch", "8", "16", "--no-progress"]
+    assert main(["train", *argv]) == 0
+    assert seen == [argv]
+
+
+def test_train_help_and_unknown_options(capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("agents.train_ppo")
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "--help"])
+    assert exc.value.code == 0 and "usage: dualrotor-gym train" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:  # other subcommands still reject unknown options
+        main(["modal", "--bogus"])
+    assert exc.value.code == 2 and "unrecognized arguments: --bogus" in capsys.readouterr().err

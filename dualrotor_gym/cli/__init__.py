@@ -47,7 +47,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if args.command == "train":  # every argument after it goes to agents.train_ppo, in order
+        args.args = extra
+    elif extra:  # what parse_args says
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         return int(args.func(args))
     except (SpecError, ParameterError, FileNotFoundError, IsADirectoryError) as exc:

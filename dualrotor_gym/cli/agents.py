@@ -84,5 +84,6 @@ def add_parsers(sub: Any) -> None:
     t = sub.add_parser("train", add_help=False,
                        help="train a PPO policy (agents.train_ppo; 'train --help' lists the "
                             "options and the tuned defaults)")
-    t.add_argument("args", nargs=argparse.REMAINDER)
+    # no arguments of its own: main() hands everything after "train" to agents.train_ppo
+    # (an argparse.REMAINDER positional would not take a leading option such as --help)
     t.set_defaults(func=cmd_train)
