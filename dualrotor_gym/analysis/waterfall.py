@@ -200,18 +200,8 @@ def waterfall(
     window = check_positive("window (s)", window)
     dt = check_positive("dt (s)", dt)
     n_window = _window_samples(window, dt, speeds, hp_speeds)
-    _choice("model", model, ("reduced", "full"))
-    if model == "reduced":
-        _integer("n_modes", n_modes, 1, system.n_dof - 1)
-    _choice("start", start, ("harmonic", "rest"))
-    _integer("n_jobs", n_jobs, 1)
-    divergence_limit = check_positive("divergence_limit (m)", divergence_limit)
-    if rub_clearance is not None:
-        rub_clearance = check_positive("rub_clearance (m)", rub_clearance)
-    if seal is not None and not isinstance(seal, SealParams):
-        raise ParameterError(f"seal must be a SealParams or None, got {type(seal).__name__}")
-    if (seal is not None or rub_clearance is not None) and s.seal is None:
-        raise ParameterError("seal and rub_clearance need a [seal] node pair in the rotor file")
+    _check_run_options(system, model, n_modes, start, n_jobs)
+    divergence_limit, rub_clearance = _seal_limits(s, seal, divergence_limit, rub_clearance)
     chans = _channels(system, channels)
     unb = _unbalances(system, unbalance)
     freqs = np.asarray(np.fft.rfftfreq(n_window, dt), dtype=np.float64)
@@ -223,17 +213,7 @@ def waterfall(
                  n_keep=max(n_keep, 1), start=start, divergence_limit=divergence_limit,
                  rub_clearance=rub_clearance)
     rows = _sweep(plan, speeds, hp_speeds, int(n_jobs), progress)
-    params = {
-        "spec_name": s.name, "spec_path": None if spec is None or isinstance(
-            spec, RotorSystemSpec) else str(spec),
-        "speed_ratio": ratio, "channels": list(chans), "settle_s": settle, "window_s": window,
-        "dt_s": dt, "model": model, "n_modes": int(n_modes) if model == "reduced" else None,
-        "start": start,
-        "f_max_hz": None if f_max is None else float(f_max),
-        "divergence_limit_m": divergence_limit, "rub_clearance_m": rub_clearance,
-        "seal": None if seal is None else _seal_dict(seal),
-        "unbalance": [dataclasses.asdict(u) for u in unb],
-    }
+    params = _params_record(spec, plan, ratio, settle, window, f_max)
     return WaterfallResult(
         lp_speeds=speeds, hp_speeds=hp_speeds, frequency_hz=freqs[:plan.n_keep],
         amplitudes={c: np.array([r[2][j] for r in rows]) for j, c in enumerate(chans)},
@@ -291,6 +271,48 @@ def _unbalances(system: RotorSystem, unbalance: Sequence[Unbalance]
         except SpecError as exc:
             raise ParameterError(f"unbalance[{i}]: {exc}") from None
     return unb
+
+
+def _check_run_options(system: RotorSystem, model: str, n_modes: int, start: str,
+                       n_jobs: int) -> None:
+    """The model choice (and its mode count), the start and the worker count."""
+    _choice("model", model, ("reduced", "full"))
+    if model == "reduced":
+        _integer("n_modes", n_modes, 1, system.n_dof - 1)
+    _choice("start", start, ("harmonic", "rest"))
+    _integer("n_jobs", n_jobs, 1)
+
+
+def _seal_limits(s: RotorSystemSpec, seal: SealParams | None, divergence_limit: float,
+                 rub_clearance: float | None) -> tuple[float, float | None]:
+    """Validated divergence limit and rub clearance, m; the seal and the clearance need the
+    rotor file's seal node pair."""
+    divergence_limit = check_positive("divergence_limit (m)", divergence_limit)
+    if rub_clearance is not None:
+        rub_clearance = check_positive("rub_clearance (m)", rub_clearance)
+    if seal is not None and not isinstance(seal, SealParams):
+        raise ParameterError(f"seal must be a SealParams or None, got {type(seal).__name__}")
+    if (seal is not None or rub_clearance is not None) and s.seal is None:
+        raise ParameterError("seal and rub_clearance need a [seal] node pair in the rotor file")
+    return divergence_limit, rub_clearance
+
+
+def _params_record(spec: RotorSystemSpec | str | Path | None, plan: _Plan, ratio: float,
+                   settle: float, window: float, f_max: float | None) -> dict[str, Any]:
+    """The run's parameters as :attr:`WaterfallResult.params` records them."""
+    model, seal = plan.model, plan.seal
+    return {
+        "spec_name": plan.spec.name, "spec_path": None if spec is None or isinstance(
+            spec, RotorSystemSpec) else str(spec),
+        "speed_ratio": ratio, "channels": list(plan.channels), "settle_s": settle,
+        "window_s": window, "dt_s": plan.dt, "model": model,
+        "n_modes": plan.n_modes if model == "reduced" else None,
+        "start": plan.start,
+        "f_max_hz": None if f_max is None else float(f_max),
+        "divergence_limit_m": plan.divergence_limit, "rub_clearance_m": plan.rub_clearance,
+        "seal": None if seal is None else _seal_dict(seal),
+        "unbalance": [dataclasses.asdict(u) for u in plan.unbalance],
+    }
 
 
 def _choice(name: str, value: object, allowed: tuple[str, ...]) -> None:

@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dualrotor_gym.dynamics._newmark_numba import run_numba
-from dualrotor_gym.dynamics._newmark_python import LoopOptions, Plant, run_python
+from dualrotor_gym.dynamics._newmark_python import LoopOptions, Plant, Speeds, run_python
 from dualrotor_gym.dynamics.excitation import SpeedSchedule, Unbalance
 from dualrotor_gym.dynamics.reduction import ReducedModel
 from dualrotor_gym.dynamics.results import SimulationResult
@@ -151,11 +151,7 @@ def simulate(
     """
     system = model.system if isinstance(model, ReducedModel) else model
     t_end, dt = _check_times(t_end, dt)
-    divergence_limit = check_positive("divergence_limit", divergence_limit)
-    if rub_clearance is not None:
-        rub_clearance = check_positive("rub_clearance", rub_clearance)
-        if system.spec.seal is None:
-            raise ParameterError("rub_clearance needs a seal node pair in the rotor file")
+    divergence_limit, rub_clearance = _check_limits(system, divergence_limit, rub_clearance)
     if record_every < 1:
         raise ParameterError(f"record_every must be >= 1, got {record_every}")
     use_numba = _use_numba(engine, speed, forces)
@@ -174,12 +170,8 @@ def simulate(
                           divergence_limit=divergence_limit, rub_clearance=rub_clearance,
                           newton_tol=newton_tol, max_newton=max_newton, progress=progress)
     if use_numba:
-        D, K_eff = plant.linear_parts(w, wd)
-        c0, c1 = 1.0 / (BETA * dt * dt), GAMMA / (BETA * dt)
-        result, code, stop, value = run_numba(plant, result, D, c0 * plant.model.M + c1 * D
-                                              + K_eff, q, v, a, dt, n_steps, w, t_end=t_end,
-                                              **options)
-        t_stop = stop * dt
+        result, code, t_stop, value = _run_constant_speed(plant, result, q, v, a, dt, n_steps,
+                                                          w, wd, t_end, options)
     else:
         code, t_stop, value = run_python(plant, speed, result, q, v, a, dt, n_steps,
                                          **options)
@@ -188,6 +180,30 @@ def simulate(
         result.status, result.message = _stop(code, t_stop, value, max_newton,
                                                divergence_limit, rub_clearance)
     return result
+
+
+def _check_limits(system: RotorSystem, divergence_limit: float, rub_clearance: float | None
+                  ) -> tuple[float, float | None]:
+    """Validated divergence limit and rub clearance, m (the clearance needs a seal)."""
+    divergence_limit = check_positive("divergence_limit", divergence_limit)
+    if rub_clearance is not None:
+        rub_clearance = check_positive("rub_clearance", rub_clearance)
+        if system.spec.seal is None:
+            raise ParameterError("rub_clearance needs a seal node pair in the rotor file")
+    return divergence_limit, rub_clearance
+
+
+def _run_constant_speed(plant: Plant, result: SimulationResult, q: Array, v: Array, a: Array,
+                        dt: float, n_steps: int, w: Speeds, wd: Speeds, t_end: float,
+                        options: LoopOptions) -> tuple[SimulationResult, int, float, float]:
+    """The numba engine: the linear effective matrix at the constant speeds, then the
+    kernel's loop; returns the result, the stop code, the stop time and its value."""
+    D, K_eff = plant.linear_parts(w, wd)
+    c0, c1 = 1.0 / (BETA * dt * dt), GAMMA / (BETA * dt)
+    result, code, stop, value = run_numba(plant, result, D, c0 * plant.model.M + c1 * D
+                                          + K_eff, q, v, a, dt, n_steps, w, t_end=t_end,
+                                          **options)
+    return result, code, stop * dt, value
 
 
 def _check_times(t_end: float, dt: float) -> tuple[float, float]:
