@@ -1,5 +1,7 @@
 """The package's layers (docs/architecture.md): each folder imports only the folders below it,
-and the module import graph has no cycle."""
+and the module import graph has no cycle; the size standards of docs/architecture.md (modules
+of ``dualrotor_gym`` and ``agents`` under ~400 lines, functions under ~80 lines of code, numba
+kernels longer than that explaining why in a comment above them)."""
 
 from __future__ import annotations
 
@@ -90,3 +92,54 @@ def test_no_import_cycle() -> None:
     for m in sorted(graph):
         if m not in state:
             visit(m, [])
+
+
+# ---------------------------------------------------------------------- size standards
+SIZED = (ROOT, ROOT.parent / "agents")
+MAX_MODULE_LINES = 460  # "~400": the documented standard with its tolerance
+MAX_FUNCTION_CODE_LINES = 80  # lines of a function without its docstring
+
+
+def _sized_files() -> list[Path]:
+    return sorted(p for root in SIZED for p in root.rglob("*.py"))
+
+
+def _functions(path: Path) -> list[tuple[ast.FunctionDef | ast.AsyncFunctionDef, int, bool]]:
+    """Each function of ``path`` with its lines of code (docstring excluded) and whether it
+    is a numba kernel."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        n = (node.end_lineno or node.lineno) - node.lineno + 1
+        first = node.body[0]
+        if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) \
+                and isinstance(first.value.value, str):
+            n -= (first.end_lineno or first.lineno) - first.lineno + 1
+        kernel = any("jit" in ast.unparse(d) for d in node.decorator_list)
+        out.append((node, n, kernel))
+    return out
+
+
+def test_module_sizes() -> None:
+    long = {str(p.relative_to(ROOT.parent)): n for p in _sized_files()
+            if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES}
+    assert not long, f"modules over {MAX_MODULE_LINES} lines (split them by topic): {long}"
+
+
+def test_function_sizes() -> None:
+    long, silent = [], []
+    for path in _sized_files():
+        lines = path.read_text().splitlines()
+        for node, n, kernel in _functions(path):
+            if n <= MAX_FUNCTION_CODE_LINES:
+                continue
+            where = f"{path.relative_to(ROOT.parent)}:{node.lineno} {node.name} ({n} lines)"
+            if not kernel:
+                long.append(where)
+            else:  # the comment block right above the decorators says why it is whole
+                top = min(d.lineno for d in node.decorator_list) - 2
+                if top < 0 or not lines[top].lstrip().startswith("#"):
+                    silent.append(where)
+    assert not long, f"functions over {MAX_FUNCTION_CODE_LINES} lines of code: {long}"
+    assert not silent, f"long numba kernels without a comment saying why: {silent}"
