@@ -175,6 +175,16 @@ def cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_model_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--model", choices=("full", "reduced"), default="reduced")
+    p.add_argument("--modes", type=_positive_int, default=60, help="modes of the ROM")
+
+
+def _add_divergence_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--divergence-limit", type=_nonneg_float, default=5e-3,
+                   help="largest admissible displacement, m")
+
+
 def _add_simulate_parser(sub: Any) -> None:
     s = sub.add_parser("simulate", help="time response with the seal (Newmark)")
     _add_spec_argument(s)
@@ -183,11 +193,9 @@ def _add_simulate_parser(sub: Any) -> None:
     _add_unbalance_options(s)
     s.add_argument("--t-end", type=_nonneg_float, default=0.5, help="duration, s")
     s.add_argument("--dt", type=_nonneg_float, default=5e-5, help="time step, s")
-    s.add_argument("--model", choices=("full", "reduced"), default="reduced")
-    s.add_argument("--modes", type=_positive_int, default=60, help="modes of the ROM")
+    _add_model_options(s)
     s.add_argument("--record-every", type=_positive_int, default=1)
-    s.add_argument("--divergence-limit", type=_nonneg_float, default=5e-3,
-                   help="largest admissible displacement, m")
+    _add_divergence_option(s)
     s.add_argument("--out", help="save the histories to this .npz file")
     s.add_argument("--json", action="store_true", help="machine-readable summary")
     s.set_defaults(func=cmd_simulate)
@@ -208,11 +216,9 @@ def _add_waterfall_parser(sub: Any) -> None:
     w.add_argument("--settle", type=_nonneg_float, default=0.2, help="settling time, s")
     w.add_argument("--window", type=_nonneg_float, default=0.2, help="analysis window, s")
     w.add_argument("--dt", type=_nonneg_float, default=1e-4, help="time step, s")
-    w.add_argument("--model", choices=("full", "reduced"), default="reduced")
-    w.add_argument("--modes", type=_positive_int, default=60, help="modes of the ROM")
+    _add_model_options(w)
     w.add_argument("--f-max", type=_nonneg_float, help="highest frequency kept, Hz")
-    w.add_argument("--divergence-limit", type=_nonneg_float, default=5e-3,
-                   help="largest admissible displacement, m")
+    _add_divergence_option(w)
     w.add_argument("--rub-clearance", type=_nonneg_float,
                    help="radial clearance at the seal, m (default: no rub check)")
     w.add_argument("--jobs", type=_positive_int, default=1, help="worker processes")
