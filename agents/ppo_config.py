@@ -14,8 +14,8 @@ import numpy as np
 
 #: the env a run trains on unless told otherwise
 DEFAULT_ENV_ID = "DualRotorSeal-v1"
-#: DualRotorSeal-v1's training env kwargs: the train split
-DEFAULT_ENV_KWARGS: dict[str, Any] = {"split": "train"}
+#: DualRotorSeal-v1's training env kwargs: the env's own defaults (the default case)
+DEFAULT_ENV_KWARGS: dict[str, Any] = {}
 #: DualRotorSeal-v0's training env kwargs (see the module notes and agents/ppo.py)
 V0_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
                                  "perturbation": [1e-7, 1e-6], "observe_velocity": True}
@@ -24,14 +24,16 @@ V0_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
 #: its own)
 TUNED: dict[str, dict[str, Any]] = {
     "DualRotorSeal-v1": {"env_kwargs": DEFAULT_ENV_KWARGS, "action_scale": 1.0,
-                         "learning_rate": 5e-4, "n_steps": 256, "batch_size": 1024,
+                         "learning_rate": 1e-3, "n_steps": 256, "batch_size": 1024,
                          "n_epochs": 10, "gamma": 0.995, "gae_lambda": 0.95,
-                         "log_std_init": -4.5},
+                         "log_std_init": -4.5, "norm_obs": False,
+                         "total_timesteps": 500_000},
     "DualRotorSeal-v0": {"env_kwargs": V0_ENV_KWARGS, "action_scale": 0.1,
                          "learning_rate": 1e-4, "lr_schedule": "constant",
                          "n_steps": 512, "batch_size": 1024,
                          "n_epochs": 5, "gamma": 0.998, "gae_lambda": 0.99,
-                         "log_std_init": -3.5},
+                         "log_std_init": -3.5, "norm_obs": True,
+                         "total_timesteps": 1_000_000},
 }
 
 
@@ -47,9 +49,9 @@ class PPOConfig:
         (:meth:`tuned` gives another env's).
     env_kwargs : dict
         Keyword arguments of the env (JSON-serialisable), default
-        :data:`DEFAULT_ENV_KWARGS` (v1's train split; see the module notes).
+        :data:`DEFAULT_ENV_KWARGS` (v1: {}, the default case; see the module notes).
     total_timesteps : int
-        Env steps to train for (over all envs), >= 1.
+        Env steps to train for (over all envs), >= 1 (default 500,000; v0: 1,000,000).
     seed : int
         Seed of SB3 and of the envs, >= 0.
     n_envs : int
@@ -57,7 +59,7 @@ class PPOConfig:
     action_scale : float
         Env action = policy action * ``action_scale``, in (0, 1] (default 1; v0: 0.1).
     learning_rate : float
-        Adam step size (default 5e-4; v0: 1e-4), > 0: the initial one.
+        Adam step size (default 1e-3; v0: 1e-4), > 0: the initial one.
     lr_schedule : {"linear", "constant"}
         ``"linear"`` (default; v0: constant): the step decays linearly to 0 over
         ``total_timesteps`` (SB3's progress-remaining schedule), so that the policy at the end
@@ -89,8 +91,13 @@ class PPOConfig:
         a static output-feedback gain).
     vf_arch : tuple of int
         Hidden layer sizes of the critic, a separate net (default (64, 64)).
+    norm_obs : bool
+        Normalise observations by their running mean and std in ``VecNormalize``
+        (default True). False feeds the env's own scaled observation (v1's residuals in
+        units of 1e-6 m are O(0.01-10) already): running statistics shift as the policy
+        quietens the rotor, which changes the gain the policy applies to a given residual.
     norm_reward : bool
-        Normalise rewards in ``VecNormalize`` (default True); observations always are.
+        Normalise rewards in ``VecNormalize`` (default True).
     clip_obs : float
         Clip of the normalised observations (default 10).
     checkpoint_every : int
@@ -103,11 +110,11 @@ class PPOConfig:
 
     env_id: str = DEFAULT_ENV_ID
     env_kwargs: dict[str, Any] = field(default_factory=lambda: dict(DEFAULT_ENV_KWARGS))
-    total_timesteps: int = 1_000_000
+    total_timesteps: int = 500_000
     seed: int = 0
     n_envs: int = 16
     action_scale: float = 1.0
-    learning_rate: float = 5e-4
+    learning_rate: float = 1e-3
     lr_schedule: str = "linear"
     n_steps: int = 256
     batch_size: int = 1024
@@ -122,6 +129,7 @@ class PPOConfig:
     net_arch: tuple[int, ...] = (64, 64)
     vf_arch: tuple[int, ...] = (64, 64)
     norm_reward: bool = True
+    norm_obs: bool = False
     clip_obs: float = 10.0
     checkpoint_every: int = 100_000
     torch_threads: int = 1

@@ -26,16 +26,17 @@ GymnasiumVecEnvAdapter` -> ``VecMonitor`` (raw episode returns) -> :class:`Actio
 the running std of the discounted return when ``norm_reward``, the default).
 
 Tuned defaults (:data:`TUNED`). ``DualRotorSeal-v1`` (the default env; the study behind
-them is in ``docs/v1.md``): the train split (stable and unstable seals; the default case
-lies in it), ``action_scale`` 1 with ``log_std_init`` -4.5 (exploration std 0.011, 2.2 N:
-the static reference needs ~1 N RMS, and larger noise forcing drowns the self-excited mode
-it is scored on), Adam step 5e-4 decaying linearly to 0 (a constant 3e-4 reached the
-needed gains too slowly, 1e-3 learnt fast but unlearnt again, 3e-3 diverged into rubbing
-policies), 16 envs x 256 steps per update, 10 epochs, gamma 0.995
-(horizon ~0.1 s, six periods of the 59 Hz mode), GAE lambda 0.95. ``DualRotorSeal-v0``: the
-defaults before v1 (train-split friction, k_s up to the unstable case, perturbations
-1e-7 .. 1e-6 m, velocities observed, ``action_scale`` 0.1, ...); the shipped v0 policy's
-``config.json`` holds its own.
+them is in ``docs/v1.md``): the env's default case (k_s 5e7 N/m, mu 0.3: unstable,
++4 1/s), 500k env steps, ``action_scale`` 1 with ``log_std_init`` -4.5 (exploration std
+0.011, 2.2 N: the static reference needs ~1 N RMS, and larger noise forcing drowns the
+self-excited mode it is scored on), Adam step 1e-3 decaying linearly to 0 (3e-4 reached the
+needed gains too slowly, a constant 1e-3 learnt and then unlearnt, 3e-3 diverged into
+rubbing policies), no running observation normalisation (the env's residuals are O(1)
+already; running statistics drift as the rotor quietens), rewards normalised, 16 envs x 256
+steps per update, 10 epochs, gamma 0.995 (horizon ~0.1 s, six periods of the 59 Hz mode),
+GAE lambda 0.95. ``DualRotorSeal-v0``: the defaults before v1 (train-split friction, k_s up
+to the unstable case, perturbations 1e-7 .. 1e-6 m, velocities observed, ``action_scale``
+0.1, ...); the shipped v0 policy's ``config.json`` holds its own.
 
 Seeds: ``seed`` seeds SB3 (Python, NumPy, torch, the action space) and the envs (env ``i``
 gets ``seed + i`` at the first reset). On CPU with one torch thread two runs with the same
@@ -210,7 +211,7 @@ def _model(cfg: PPOConfig, venv: VecEnv, ckpt: Path | None, tb: str | None, verb
                          tensorboard_log=tb, verbose=verbose)
         model.set_random_seed(cfg.seed + int(model.num_timesteps))
         return model, env
-    env = VecNormalize(venv, norm_obs=True, norm_reward=cfg.norm_reward,
+    env = VecNormalize(venv, norm_obs=cfg.norm_obs, norm_reward=cfg.norm_reward,
                        clip_obs=cfg.clip_obs, gamma=cfg.gamma)
     model = PPO("MlpPolicy", env, learning_rate=_schedule(cfg), n_steps=cfg.n_steps,
                 batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,

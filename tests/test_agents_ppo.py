@@ -185,3 +185,50 @@ def test_cli_trains_and_resumes(tmp_path: Path) -> None:
     assert main(["--resume", str(run), "--total-steps", "256", "--no-progress"]) == 0
     cfg = json.loads((run / CONFIG_FILE).read_text())
     assert cfg["result"]["num_timesteps"] == 256 and cfg["net_arch"] == [8]
+
+
+# ---------------------------------------------------------------------- DualRotorSeal-v1
+V1_TINY = PPOConfig.tuned("DualRotorSeal-v1", env_kwargs={"n_modes": 12, "split": "train"},
+                          total_timesteps=256, seed=1, n_envs=2, n_steps=64, batch_size=64,
+                          n_epochs=1, net_arch=(8,), vf_arch=(8,), checkpoint_every=0)
+
+
+@pytest.fixture(scope="module")
+def v1_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("ppo_v1") / "run"
+    model = train(V1_TINY, out, progress=False)
+    model.get_env().close()  # type: ignore[union-attr]
+    return out
+
+
+def test_v1_smoke_training_and_evaluation_without_env_kwargs(v1_run: Path) -> None:
+    from agents.evaluate import evaluate
+
+    cfg = json.loads((v1_run / CONFIG_FILE).read_text())
+    assert cfg["env_id"] == "DualRotorSeal-v1" and cfg["result"]["num_timesteps"] == 256
+    assert cfg["learning_rate"] == 1e-3 and cfg["lr_schedule"] == "linear"
+    assert cfg["norm_obs"] is False
+    # the policy brings its own (non-episode) env kwargs: n_modes=12 here
+    res = evaluate("DualRotorSeal-v1", f"ppo:{v1_run}", 1, progress=False,
+                   max_episode_steps=20)
+    assert res["env_kwargs"] == {"n_modes": 12} and res["episodes"] == 1
+    assert np.isfinite(res["metrics"]["return"]["mean"])
+
+
+def test_v1_conflicting_env_kwarg_is_a_clear_error(v1_run: Path) -> None:
+    from agents.evaluate import evaluate
+
+    with pytest.raises(ValueError, match="n_modes=20 conflicts with the policy's n_modes=12"):
+        evaluate("DualRotorSeal-v1", f"ppo:{v1_run}", 1, progress=False,
+                 env_kwargs={"n_modes": 20}, max_episode_steps=5)
+    with pytest.raises(ValueError, match="trained on DualRotorSeal-v1, not DualRotorSeal-v0"):
+        evaluate("DualRotorSeal-v0", f"ppo:{v1_run}", 1, progress=False, max_episode_steps=5)
+
+
+def test_tuned_defaults_per_env() -> None:
+    v1, v0 = PPOConfig.tuned("DualRotorSeal-v1"), PPOConfig.tuned("DualRotorSeal-v0")
+    assert v1 == PPOConfig() and v1.env_kwargs == {} and v1.total_timesteps == 500_000
+    assert v0.env_kwargs["observe_velocity"] is True and v0.lr_schedule == "constant"
+    assert PPOConfig.tuned("DualRotorSeal-v1", seed=4).seed == 4
+    with pytest.raises(ValueError, match="lr_schedule"):
+        PPOConfig(lr_schedule="cosine")
