@@ -191,8 +191,10 @@ class PPOConfig:
     def from_json(cls, data: dict[str, Any]) -> PPOConfig:
         """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored;
         layer-size lists become tuples in :meth:`__post_init__`; a config without
-        ``lr_schedule`` predates it and trained at a constant step)."""
+        ``lr_schedule`` or ``norm_obs`` predates the option: it trained at a constant step,
+        with running observation normalisation)."""
         names = {f.name for f in dataclasses.fields(cls)}
         kw = {k: v for k, v in data.items() if k in names}
-        kw.setdefault("lr_schedule", "constant")  # configs from before the option
+        kw.setdefault("lr_schedule", "constant")  # configs from before the options
+        kw.setdefault("norm_obs", True)
         return cls(**kw)

@@ -232,3 +232,11 @@ def test_tuned_defaults_per_env() -> None:
     assert PPOConfig.tuned("DualRotorSeal-v1", seed=4).seed == 4
     with pytest.raises(ValueError, match="lr_schedule"):
         PPOConfig(lr_schedule="cosine")
+
+
+def test_old_configs_read_with_their_own_settings() -> None:
+    from agents.ppo import SHIPPED_POLICIES
+    cfg = json.loads((SHIPPED_POLICIES["DualRotorSeal-v0"] / CONFIG_FILE).read_text())
+    old = PPOConfig.from_json(cfg)  # written before lr_schedule and norm_obs existed
+    assert old.lr_schedule == "constant" and old.norm_obs is True
+    assert old.learning_rate == 1e-4 and old.env_id == "DualRotorSeal-v0"
