@@ -22,7 +22,7 @@ from agents.train_ppo import CHECKPOINT_DIR, PPOConfig, latest_checkpoint, main,
 ENV_KWARGS: dict[str, Any] = {"k_s": 5e7, "mu": 0.3, "n_modes": 12, "observe_velocity": True}
 TINY = PPOConfig(env_id="DualRotorSeal-v0", env_kwargs=ENV_KWARGS, total_timesteps=512,
                  seed=3, n_envs=2, n_steps=64, batch_size=64, n_epochs=2, net_arch=(16, 16),
-                 vf_arch=(16, 16), checkpoint_every=256)
+                 vf_arch=(16, 16), checkpoint_every=256, norm_obs=True)
 
 
 def _params(model: object) -> list[torch.Tensor]:

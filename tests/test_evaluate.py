@@ -272,9 +272,10 @@ def test_benchmark_reports_missing_agents(monkeypatch: pytest.MonkeyPatch) -> No
     """experiments/benchmark/run.py: a missing policy is a 'Not evaluated' line of the
     report, not a crash; the document is strict JSON and the table has the agent's row."""
     bench = _benchmark_module("run")
-    monkeypatch.setattr(bench, "AGENTS", ("zero", "ppo:/nonexistent/policy"))
-    monkeypatch.setattr(bench, "CASES", {"unstable": {}})
-    args = bench._parser().parse_args(["--episodes", "2", "--max-episode-steps", "30",
+    monkeypatch.setattr(bench, "AGENTS", {"DualRotorSeal-v0": ("zero", "ppo:/nonexistent/policy")})
+    monkeypatch.setattr(bench, "CASES", {"DualRotorSeal-v0": {"unstable": {}}})
+    args = bench._parser().parse_args(["--env", "DualRotorSeal-v0",
+                                       "--episodes", "2", "--max-episode-steps", "30",
                                        "--no-figure", "--no-progress",
                                        "--env-kwargs", '{"observe_velocity": true}'])
     doc = bench.run(args)
