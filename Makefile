@@ -14,7 +14,7 @@ demo: $(VENV)/bin/python
 	$(VENV)/bin/dualrotor-gym demo --out out
 
 test: $(VENV)/bin/python
-	$(PIP) -q -e '.[dev,plot,rl]'
+	$(PIP) -q -e '.[dev,plot,rl,ray]'
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/mypy
 	$(VENV)/bin/python -m pytest

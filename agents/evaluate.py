@@ -19,7 +19,10 @@ Protocol (docs/evaluation.md)
   registration unless ``max_episode_steps`` is given), one agent
   ``agents.make_agent(agent_spec, env)``; each episode ``env.reset(seed=seed_i)`` then
   ``agent.predict(obs, state, episode_start=[first step], deterministic=True)`` until
-  terminated or truncated.
+  terminated or truncated. Episodes are independent tasks
+  (:func:`dualrotor_gym.parallel.map_tasks`, ``backend``): a worker process or Ray task
+  makes its own env and agent, and every episode depends on its seed alone, so the
+  document is the same for every backend and worker count.
 * Per-episode metrics over the steps (the post-action ``info`` of each step; reset's initial
   state is not scored): ``return`` (sum of rewards, -); ``rms_m`` (RMS over steps and sensor
   channels of the true support displacement ``info["support_displacement_m"]``, m);
@@ -39,9 +42,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from agents.metrics import (
     GROWTH_MIN_WINDOWS,
@@ -56,6 +61,7 @@ from agents.metrics import (
     growth_rate,
     rollout,
 )
+from dualrotor_gym.parallel import SERIAL, Backend, map_tasks
 
 __all__ = ["EPISODE_KWARGS", "GROWTH_MIN_WINDOWS", "GROWTH_WINDOW_S", "METRICS",
            "METRIC_UNITS", "N_BOOT", "PROTOCOL", "EpisodeTrace", "aggregate", "bootstrap_ci",
@@ -186,7 +192,8 @@ def _jsonable(v: Any) -> Any:
 def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
              split: str | None = None, env_kwargs: Mapping[str, Any] | None = None,
              progress: bool = True, max_episode_steps: int | None = None,
-             agent_kwargs: Mapping[str, Any] | None = None) -> dict[str, Any]:
+             agent_kwargs: Mapping[str, Any] | None = None, *,
+             backend: Backend = SERIAL) -> dict[str, Any]:
     """Evaluate an agent with the published protocol (module notes, docs/evaluation.md).
 
     Parameters
@@ -211,6 +218,9 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
         Time limit, steps (default: the registration's, 2000 = 1 s for DualRotorSeal-v0).
     agent_kwargs : mapping, optional
         Keyword arguments of the agent's constructor.
+    backend : Backend
+        Where the episodes run (:mod:`dualrotor_gym.parallel`: serial, local processes,
+        Ray); the document does not depend on it.
 
     Returns
     -------
@@ -224,25 +234,36 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
         unknown env or agent.
     ImportError
         The agent's module (or its dependencies) is not available.
+    dualrotor_gym.parallel.TaskError
+        An episode raised (its seed named; the finished episodes' records on the error).
     """
     import dualrotor_gym
     from agents import make_agent
 
     seeds = episode_seeds(seed, episodes)
     env_kwargs = policy_env_kwargs(agent_spec, env_id, env_kwargs)
-    env, kw, limit = _make_env(env_id, split, env_kwargs, max_episode_steps)
+    with threadpool_limits(1):  # as in the workers: the env's and agent's design matrices
+        env, kw, limit = _make_env(env_id, split, env_kwargs, max_episode_steps)
+    setup = _Setup(env_id, kw, limit, agent_spec, dict(agent_kwargs or {}))
+    global _EPISODE_WORKER
     try:
-        agent = make_agent(agent_spec, env, **dict(agent_kwargs or {}))
-        per, extra = _run_episodes(env, agent, seeds, f"evaluate {agent_spec}", progress)
+        with threadpool_limits(1):
+            agent = make_agent(agent_spec, env, **setup.agent_kwargs)
+        agent_name = getattr(agent, "name", type(agent).__name__)
+        _EPISODE_WORKER = (setup, env, agent)  # the serial path reuses them
+        records = map_tasks(_episode, seeds, backend=backend, shared=setup,
+                            progress=progress, desc=f"evaluate {agent_spec}", unit="ep")
     finally:
+        _EPISODE_WORKER = None
         env.close()
+    per, extra = _collect(records)
     per["failure"] = [bool(f) for f in per["failure"]]
     doc = {"env": env_id, "agent": agent_spec, "episodes": int(episodes),
            "metrics": {k: aggregate(per[k], seed=seed) for k in METRICS},
            "failure_rate": float(np.mean(per["failure"])),
            "seed": int(seed), "split": kw.get("split"), "env_kwargs": kw,
            "max_episode_steps": limit, "deterministic": True,
-           "agent_name": getattr(agent, "name", type(agent).__name__),
+           "agent_name": agent_name,
            "episode_seeds": seeds, "protocol": PROTOCOL,
            "version": dualrotor_gym.__version__,
            "units": dict(METRIC_UNITS),
@@ -251,23 +272,47 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
     return out
 
 
-def _run_episodes(env: Any, agent: Any, seeds: list[int], desc: str, progress: bool
-                  ) -> tuple[dict[str, list[Any]], dict[str, list[Any]]]:
-    """One deterministic episode per seed: the per-episode metrics (and ``failure``), and
-    the status, length, true seal and linear growth rate of each episode."""
-    from tqdm.auto import tqdm
+@dataclass(frozen=True)
+class _Setup:
+    """What a worker needs to make the evaluation's env and agent (picklable)."""
 
-    per: dict[str, list[Any]] = {k: [] for k in (*METRICS, "failure")}
-    extra: dict[str, list[Any]] = {"status": [], "steps": [], "seal": [],
-                                   "linear_growth_rate": []}
-    for s in tqdm(seeds, desc=desc, unit="ep", disable=not progress):
-        tr = rollout(env, agent, s, deterministic=True)
-        for k, v in episode_metrics(tr).items():
-            per[k].append(v)
-        extra["status"].append(tr.status)
-        extra["steps"].append(int(tr.t.size))
-        extra["seal"].append(tr.episode_info.get("seal"))
-        extra["linear_growth_rate"].append(tr.episode_info.get("growth_rate"))
+    env_id: str
+    env_kwargs: dict[str, Any]  # split included
+    limit: int
+    agent_spec: str
+    agent_kwargs: dict[str, Any]
+
+
+# this process's env and agent of one set-up (a worker runs many episodes of one evaluation)
+_EPISODE_WORKER: tuple[_Setup, Any, Any] | None = None
+
+
+def _episode(setup: _Setup, seed: int) -> dict[str, Any]:
+    """One deterministic episode's task: its metrics, failure, status, length, true seal and
+    linear growth rate."""
+    global _EPISODE_WORKER
+    if _EPISODE_WORKER is None or _EPISODE_WORKER[0] != setup:
+        from agents import make_agent
+
+        if _EPISODE_WORKER is not None:
+            _EPISODE_WORKER[1].close()
+        env, _, _ = _make_env(setup.env_id, None, setup.env_kwargs, setup.limit)
+        _EPISODE_WORKER = (setup, env, make_agent(setup.agent_spec, env,
+                                                  **setup.agent_kwargs))
+    _, env, agent = _EPISODE_WORKER
+    tr = rollout(env, agent, seed, deterministic=True)
+    return {**episode_metrics(tr), "status": tr.status, "steps": int(tr.t.size),
+            "seal": tr.episode_info.get("seal"),
+            "linear_growth_rate": tr.episode_info.get("growth_rate")}
+
+
+def _collect(records: list[dict[str, Any]]
+             ) -> tuple[dict[str, list[Any]], dict[str, list[Any]]]:
+    """The episodes' records as lists: the metrics (and ``failure``), and the status,
+    length, true seal and linear growth rate of each episode."""
+    per = {k: [r[k] for r in records] for k in (*METRICS, "failure")}
+    extra = {k: [r[k] for r in records]
+             for k in ("status", "steps", "seal", "linear_growth_rate")}
     return per, extra
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse.linalg import ArpackNoConvergence, eigs
-from tqdm.auto import tqdm
+from threadpoolctl import threadpool_limits
 
 from dualrotor_gym.analysis.modal import (
     ModalResult,
@@ -34,6 +34,7 @@ from dualrotor_gym.analysis.modal import (
 )
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.parallel import SERIAL, Backend, map_tasks
 
 Array = NDArray[np.float64]
 
@@ -176,6 +177,8 @@ def campbell(
     n_modes: int = 12,
     find_critical_speeds: bool = True,
     progress: bool = False,
+    *,
+    backend: Backend = SERIAL,
 ) -> CampbellResult:
     """Campbell diagram along ``wH = speed_ratio * wL``.
 
@@ -192,6 +195,10 @@ def campbell(
         Locate the crossings with the 1x lines (costs a few extra eigen-solves each).
     progress : bool
         Show a progress bar (tqdm, on stderr) over the speeds.
+    backend : Backend
+        Where the eigenanalyses of the speeds run (:mod:`dualrotor_gym.parallel`: serial,
+        local processes or Ray); the result does not depend on it. Tracking and the
+        critical speeds run here, with one BLAS thread.
 
     Returns
     -------
@@ -211,7 +218,11 @@ def campbell(
     eval_speeds[eval_speeds < START_FRACTION * speeds[-1]] = START_FRACTION * speeds[-1]
     # track more modes than asked so branches can cross the top of the band
     n_all = n_modes + 8
-    first = modal_analysis(system, eval_speeds[0], ratio * eval_speeds[0], n_modes=n_all)
+    modes = map_tasks(_speed_modes, [float(w) for w in eval_speeds], backend=backend,
+                      shared=(system, ratio, n_all), progress=progress, desc="Campbell",
+                      unit="speed")
+    lp0 = float(eval_speeds[0])
+    first = ModalResult(system, lp0, ratio * lp0, *modes[0])
     n_modes = min(n_modes, first.n_modes)
     names, rotors = _name_branches(first)
     names, rotors = names[:n_modes], rotors[:n_modes]
@@ -221,20 +232,30 @@ def campbell(
     whirl = np.empty((n_s, n_modes), dtype="<U5")
     shapes = first.shapes[:, :n_modes]
     results: list[tuple[ModalResult, NDArray[np.intp]]] = []
-    for i, w in enumerate(tqdm(eval_speeds, desc="Campbell", unit="speed", disable=not progress,
-                               leave=False)):
-        m = first if i == 0 else modal_analysis(system, w, ratio * w, n_modes=n_all)
+    for i, w in enumerate(eval_speeds):
+        m = first if i == 0 else ModalResult(system, float(w), ratio * float(w), *modes[i])
         idx = np.arange(n_modes) if i == 0 else _track(shapes, m)
         shapes = m.shapes[:, idx]
         freq[i] = m.frequency_hz[idx]
         zeta[i] = m.damping_ratio[idx]
         whirl[i] = [m.whirl[j] for j in idx]
         results.append((m, idx))
-    crit = (_critical_speeds(system, eval_speeds, ratio, freq, results, names)
-            if find_critical_speeds else [])
+    with threadpool_limits(1):  # as the speeds' tasks: no oversubscribed cores
+        crit = (_critical_speeds(system, eval_speeds, ratio, freq, results, names)
+                if find_critical_speeds else [])
     return CampbellResult(lp_speeds=speeds, hp_speeds=ratio * speeds, frequency_hz=freq,
                           damping_ratio=zeta, whirl=whirl, rotor=rotors, branches=names,
                           critical_speeds=tuple(crit))
+
+
+def _speed_modes(shared: tuple[RotorSystem, float, int], w: float
+                 ) -> tuple[NDArray[np.complex128], NDArray[np.complex128], tuple[str, ...],
+                            tuple[str, ...]]:
+    """One speed's task: the lowest ``n`` modes at LP speed ``w`` (rad/s) as (eigenvalues,
+    shapes, whirl, rotor), without the system (not sent back)."""
+    system, ratio, n = shared
+    m = modal_analysis(system, w, ratio * w, n_modes=n)
+    return m.eigenvalues, m.shapes, m.whirl, m.rotor
 
 
 def _branch_eigen(system: RotorSystem, speed: float, ratio: float, lam0: complex,

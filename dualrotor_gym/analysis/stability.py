@@ -21,6 +21,7 @@ from dualrotor_gym.analysis.modal import ModalResult, modal_analysis
 from dualrotor_gym.dynamics.seal import SealParams, seal_linearisation
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.fe.assembly import RotorSystem
+from dualrotor_gym.parallel import SERIAL, Backend, map_tasks
 
 Array = NDArray[np.float64]
 SCANNABLE = ("k_s", "N0", "mu", "r_s")  # numeric SealParams fields a map can vary
@@ -81,27 +82,39 @@ class StabilityMap:
 
 def stability_map(system: RotorSystem, lp_speed: float, hp_speed: float, base: SealParams,
                   x_name: str, x: Array, y_name: str, y: Array,
-                  n_modes: int | None = 40) -> StabilityMap:
+                  n_modes: int | None = 40, *, backend: Backend = SERIAL,
+                  progress: bool = False) -> StabilityMap:
     """Scan two seal parameters at fixed speeds (rad/s); see :class:`StabilityMap`.
 
     ``n_modes`` limits the modes searched to the lowest ones (None: all, including the
-    highest FE modes, which a discretised shaft models poorly).
+    highest FE modes, which a discretised shaft models poorly). The grid points are
+    independent tasks on ``backend`` (:mod:`dualrotor_gym.parallel`: serial, local
+    processes or Ray), each with one BLAS thread: the map does not depend on it.
+    ``progress``: a progress bar over the points (stderr).
     """
     for name in (x_name, y_name):
         if name not in SCANNABLE:
             raise ParameterError(f"unknown SealParams field {name!r} to scan "
                                  f"(allowed: {', '.join(SCANNABLE)})")
     xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-    g = np.empty((ys.size, xs.size))
-    f = np.empty_like(g)
-    for i, yv in enumerate(ys):
-        for j, xv in enumerate(xs):
-            change: dict[str, Any] = {x_name: float(xv), y_name: float(yv)}
-            p = dataclasses.replace(base, **change)
-            m = seal_modes(system, lp_speed, hp_speed, p, n_modes=n_modes)
-            g[i, j], k = growth_rate(m)
-            f[i, j] = m.frequency_hz[k]
+    points = [{x_name: float(xv), y_name: float(yv)} for yv in ys for xv in xs]
+    out = map_tasks(_map_point, points, backend=backend,
+                    shared=(system, float(lp_speed), float(hp_speed), base, n_modes),
+                    progress=progress, desc="stability", unit="point")
+    g = np.array([o[0] for o in out], dtype=np.float64).reshape(ys.size, xs.size)
+    f = np.array([o[1] for o in out], dtype=np.float64).reshape(ys.size, xs.size)
     return StabilityMap(x_name, y_name, xs, ys, g, f)
+
+
+def _map_point(shared: tuple[RotorSystem, float, float, SealParams, int | None],
+               change: dict[str, Any]) -> tuple[float, float]:
+    """One grid point's task: the largest growth rate (1/s) and its frequency (Hz) with the
+    seal parameters ``change`` (field -> value) set on the base."""
+    system, lp_speed, hp_speed, base, n_modes = shared
+    m = seal_modes(system, lp_speed, hp_speed, dataclasses.replace(base, **change),
+                   n_modes=n_modes)
+    g, k = growth_rate(m)
+    return g, float(m.frequency_hz[k])
 
 
 @dataclass(frozen=True)

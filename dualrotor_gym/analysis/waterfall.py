@@ -14,10 +14,11 @@ state; the settling time must then outlast the slowest free decay (1/1.9 s for t
 model's least damped mode), and the stiffest FE modes, which this Newmark scheme does not
 damp, stay in the response.
 
-Runs are independent, so the sweep runs in parallel over local processes (``n_jobs``):
-each worker assembles its model from the rotor-file spec (nothing compiled is pickled),
-and every run uses one BLAS thread, so the results equal the serial ones exactly and come
-back in the order of the speeds. A run that diverges or rubs is recorded with its status
+Runs are independent, so the sweep runs in parallel (``n_jobs`` local processes, or any
+:class:`~dualrotor_gym.parallel.Backend`, Ray included): each worker assembles its model
+from the rotor-file spec once (nothing compiled is pickled), and every run uses one BLAS
+thread, so the results equal the serial ones exactly and come back in the order of the
+speeds. A run that diverges or rubs is recorded with its status
 and message and a zero spectrum; the sweep goes on.
 
 The result type, :class:`~dualrotor_gym.analysis.waterfall_result.WaterfallResult` (save,
@@ -28,9 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,7 +37,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from threadpoolctl import threadpool_limits
-from tqdm.auto import tqdm
 
 from dualrotor_gym.analysis.harmonic import unbalance_steady_state
 from dualrotor_gym.analysis.spectra import amplitude_spectrum
@@ -50,6 +48,7 @@ from dualrotor_gym.dynamics.seal import SealForce, SealParams
 from dualrotor_gym.errors import ParameterError, SpecError, check_positive
 from dualrotor_gym.fe.assembly import RotorSystem, assemble
 from dualrotor_gym.fe.spec import RotorSystemSpec, load_spec
+from dualrotor_gym.parallel import Backend, map_tasks
 
 Array = NDArray[np.float64]
 MIN_WINDOW_SAMPLES = 16
@@ -113,17 +112,16 @@ class _Runner:
         return res.status, res.message, spectra
 
 
-_WORKER: _Runner | None = None
+# this process's runner: built once per plan (a worker runs many speeds of one plan)
+_RUNNER: _Runner | None = None
 
 
-def _init_worker(plan: _Plan) -> None:
-    global _WORKER
-    _WORKER = _Runner(plan)
-
-
-def _work(i: int, lp: float, hp: float) -> tuple[int, tuple[str, str, Array]]:
-    assert _WORKER is not None, "worker not initialised"
-    return i, _WORKER.run(lp, hp)
+def _run_speed(plan: _Plan, speeds: tuple[float, float]) -> tuple[str, str, Array]:
+    """One speed's task: (status, message, spectra) at LP and HP speeds (rad/s)."""
+    global _RUNNER
+    if _RUNNER is None or not (_RUNNER.plan is plan or _RUNNER.plan == plan):
+        _RUNNER = _Runner(plan)
+    return _RUNNER.run(*speeds)
 
 
 def recorded_channels(system: RotorSystem) -> list[str]:
@@ -151,6 +149,7 @@ def waterfall(
     rub_clearance: float | None = None,
     n_jobs: int = 1,
     progress: bool = False,
+    backend: Backend | None = None,
 ) -> WaterfallResult:
     """Steady-state spectra over a sweep of LP speeds along a speed ratio.
 
@@ -188,6 +187,9 @@ def waterfall(
         Workers are spawned: a calling script needs the ``if __name__ == "__main__":`` guard.
     progress : bool
         Progress bar over the speeds.
+    backend : Backend, optional
+        Where the runs go (:mod:`dualrotor_gym.parallel`: serial, local processes, Ray);
+        default ``Backend(jobs=n_jobs)``. Give ``n_jobs`` or ``backend``, not both.
 
     Returns
     -------
@@ -212,7 +214,12 @@ def waterfall(
                  channels=chans, t_end=settle + window, dt=dt, n_window=n_window,
                  n_keep=max(n_keep, 1), start=start, divergence_limit=divergence_limit,
                  rub_clearance=rub_clearance)
-    rows = _sweep(plan, speeds, hp_speeds, int(n_jobs), progress)
+    if backend is not None and n_jobs != 1:
+        raise ParameterError(f"give n_jobs or backend, not both (n_jobs = {n_jobs!r})")
+    runs = [(float(a), float(b)) for a, b in zip(speeds, hp_speeds, strict=True)]
+    rows = map_tasks(_run_speed, runs,
+                     backend=Backend(jobs=int(n_jobs)) if backend is None else backend,
+                     shared=plan, progress=progress, desc="waterfall", unit="speed")
     params = _params_record(spec, plan, ratio, settle, window, f_max)
     return WaterfallResult(
         lp_speeds=speeds, hp_speeds=hp_speeds, frequency_hz=freqs[:plan.n_keep],
@@ -332,28 +339,3 @@ def _seal_dict(p: SealParams) -> dict[str, Any]:
             "n_gauss": p.n_gauss, "n_uniform": p.n_uniform,
             "faces": [[f.normal, f.offset] for f in p.faces],
             "lateral_normal_load": p.lateral_normal_load}
-
-
-def _sweep(plan: _Plan, lp: Array, hp: Array, n_jobs: int, progress: bool
-           ) -> list[tuple[str, str, Array]]:
-    n = lp.size
-    bar = tqdm(total=n, disable=not progress, desc="waterfall", unit="speed", leave=False)
-    rows: list[tuple[str, str, Array] | None] = [None] * n
-    with bar:
-        if min(n_jobs, n) == 1:
-            runner = _Runner(plan)
-            for i in range(n):
-                rows[i] = runner.run(float(lp[i]), float(hp[i]))
-                bar.update()
-        else:
-            # spawn: fresh interpreters (no forked BLAS or tqdm threads), as on every OS
-            ctx = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=min(n_jobs, n), mp_context=ctx,
-                                     initializer=_init_worker, initargs=(plan,)) as ex:
-                futures = [ex.submit(_work, i, float(lp[i]), float(hp[i])) for i in range(n)]
-                for fut in as_completed(futures):
-                    i, row = fut.result()
-                    rows[i] = row
-                    bar.update()
-    assert all(r is not None for r in rows)
-    return [r for r in rows if r is not None]

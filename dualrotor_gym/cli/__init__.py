@@ -32,6 +32,7 @@ from dualrotor_gym.cli.agents import add_parsers as _add_agent_parsers
 from dualrotor_gym.cli.modal import add_parsers as _add_modal_parsers
 from dualrotor_gym.cli.simulate import add_parsers as _add_simulate_parsers
 from dualrotor_gym.errors import ParameterError, SpecError
+from dualrotor_gym.parallel import TaskError
 
 __all__ = ["SEAL_DEFAULTS", "build_parser", "main", "seal_params", "seal_values",
            "unbalances"]
@@ -58,3 +59,6 @@ def main(argv: list[str] | None = None) -> int:
     except (SpecError, ParameterError, FileNotFoundError, IsADirectoryError) as exc:
         print(f"dualrotor-gym: error: {exc}", file=sys.stderr)
         return 2
+    except TaskError as exc:  # a task of a sweep raised: its inputs are in the message
+        print(f"dualrotor-gym: error: {exc}", file=sys.stderr)
+        return 1

@@ -8,7 +8,12 @@ import json
 import sys
 from typing import Any
 
-from dualrotor_gym.cli._common import _nonneg_int, _positive_int
+from dualrotor_gym.cli._common import (
+    _add_parallel_options,
+    _nonneg_int,
+    _positive_int,
+    parallel_backend,
+)
 from dualrotor_gym.errors import ParameterError
 
 
@@ -38,7 +43,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     try:
         res = evaluate(args.env, args.agent, args.episodes, seed=args.seed, split=args.split,
                        env_kwargs=env_kwargs, progress=not args.json,
-                       max_episode_steps=args.max_episode_steps)
+                       max_episode_steps=args.max_episode_steps,
+                       backend=parallel_backend(args))
     except ImportError as exc:
         print(f"dualrotor-gym: error: agent {args.agent!r} is not available: {exc}",
               file=sys.stderr)
@@ -78,6 +84,7 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--env-kwargs", help='env arguments as a JSON object, e.g. \'{"mu": 0.4}\'')
     e.add_argument("--max-episode-steps", type=_positive_int,
                    help="time limit, steps (default: the registration's)")
+    _add_parallel_options(e)
     e.add_argument("--json", action="store_true", help="print the JSON contract")
     e.set_defaults(func=cmd_evaluate)
 
