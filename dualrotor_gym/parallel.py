@@ -30,6 +30,7 @@ the first failed task's inputs and keeps the results of those that finished
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import enum
 import multiprocessing
@@ -47,7 +48,8 @@ from tqdm.auto import tqdm
 
 from dualrotor_gym.errors import ParameterError
 
-__all__ = ["SERIAL", "Backend", "TaskError", "map_tasks"]
+__all__ = ["SERIAL", "Backend", "TaskError", "add_backend_options", "backend_from_args",
+           "map_tasks"]
 
 
 
@@ -94,6 +96,33 @@ class Backend:
 
 
 SERIAL = Backend()
+
+
+def _jobs(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
+    return v
+
+
+def add_backend_options(p: argparse.ArgumentParser) -> None:
+    """``--jobs N`` / ``--ray [ADDRESS]`` on ``p`` (mutually exclusive): where a command's
+    independent tasks run, the same on every command (see :func:`backend_from_args`)."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--jobs", type=_jobs, default=1,
+                   help="local worker processes (default 1: serial)")
+    g.add_argument("--ray", nargs="?", const=True, default=False, metavar="ADDRESS",
+                   help="run the tasks on Ray: alone, a local Ray instance; with an "
+                        "address (e.g. auto, HOST:6379), an existing cluster (needs the "
+                        "ray extra: pip install 'dualrotor-gym[ray]')")
+
+
+def backend_from_args(args: argparse.Namespace) -> Backend:
+    """The :class:`Backend` of the options :func:`add_backend_options` added."""
+    return Backend(jobs=args.jobs, ray=args.ray)
 
 
 class TaskError(RuntimeError):
@@ -270,10 +299,10 @@ def _ray_module(address: bool | str) -> Any:
         raise ParameterError("the Ray backend needs the ray extra: pip install "
                              f"'dualrotor-gym[ray]' ({exc})") from exc
     if not ray.is_initialized():
-        if address is True:
-            ray.init(include_dashboard=False)
-        else:
+        if isinstance(address, str):
             ray.init(address=address)
+        else:
+            ray.init(include_dashboard=False)
     return ray
 
 

@@ -16,7 +16,6 @@ from dualrotor_gym.fe.spec import DEFAULT_SEAL_RADIUS, RotorSystemSpec
 if TYPE_CHECKING:
     from dualrotor_gym.dynamics.excitation import Unbalance
     from dualrotor_gym.dynamics.seal import SealParams
-    from dualrotor_gym.parallel import Backend
 
 
 def _system(spec: str | None) -> RotorSystem:
@@ -131,21 +130,3 @@ def _add_unbalance_options(p: argparse.ArgumentParser) -> None:
                    help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
     p.add_argument("--unbalance-hp-node", type=int, default=hp_node, help="HP unbalance node")
 
-
-def _add_parallel_options(p: argparse.ArgumentParser) -> None:
-    """``--jobs N`` / ``--ray [ADDRESS]``: where a command's independent tasks run (the same
-    meaning on every subcommand; the output does not depend on them)."""
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--jobs", type=_positive_int, default=1,
-                   help="local worker processes (default 1: serial)")
-    g.add_argument("--ray", nargs="?", const=True, default=False, metavar="ADDRESS",
-                   help="run the tasks on Ray: alone, a local Ray instance; with an "
-                        "address (e.g. auto, HOST:6379), an existing cluster (needs the "
-                        "ray extra: pip install 'dualrotor-gym[ray]')")
-
-
-def parallel_backend(args: argparse.Namespace) -> Backend:
-    """The :class:`~dualrotor_gym.parallel.Backend` of ``--jobs`` / ``--ray``."""
-    from dualrotor_gym.parallel import Backend
-
-    return Backend(jobs=args.jobs, ray=args.ray)

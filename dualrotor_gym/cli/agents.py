@@ -9,12 +9,11 @@ import sys
 from typing import Any
 
 from dualrotor_gym.cli._common import (
-    _add_parallel_options,
     _nonneg_int,
     _positive_int,
-    parallel_backend,
 )
 from dualrotor_gym.errors import ParameterError
+from dualrotor_gym.parallel import add_backend_options, backend_from_args
 
 
 def _env_kwargs(text: str | None) -> dict[str, Any] | None:
@@ -44,7 +43,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         res = evaluate(args.env, args.agent, args.episodes, seed=args.seed, split=args.split,
                        env_kwargs=env_kwargs, progress=not args.json,
                        max_episode_steps=args.max_episode_steps,
-                       backend=parallel_backend(args))
+                       backend=backend_from_args(args))
     except ImportError as exc:
         print(f"dualrotor-gym: error: agent {args.agent!r} is not available: {exc}",
               file=sys.stderr)
@@ -84,7 +83,7 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--env-kwargs", help='env arguments as a JSON object, e.g. \'{"mu": 0.4}\'')
     e.add_argument("--max-episode-steps", type=_positive_int,
                    help="time limit, steps (default: the registration's)")
-    _add_parallel_options(e)
+    add_backend_options(e)
     e.add_argument("--json", action="store_true", help="print the JSON contract")
     e.set_defaults(func=cmd_evaluate)
 

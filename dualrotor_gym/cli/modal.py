@@ -12,18 +12,16 @@ import numpy as np
 from dualrotor_gym.analysis.campbell import CampbellResult, campbell, mode_labels
 from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.cli._common import (
-    _add_parallel_options,
     _add_spec_argument,
     _add_speed_options,
     _nonneg_float,
     _positive_int,
     _save,
     _system,
-    parallel_backend,
 )
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.fe.assembly import RotorSystem
-from dualrotor_gym.parallel import SERIAL, Backend
+from dualrotor_gym.parallel import SERIAL, Backend, add_backend_options, backend_from_args
 
 
 def _run_campbell(system: RotorSystem, lp_rpm_max: float | None, n_speeds: int, n_modes: int,
@@ -50,7 +48,7 @@ def cmd_modal(args: argparse.Namespace) -> int:
 def cmd_campbell(args: argparse.Namespace) -> int:
     system = _system(args.spec)
     c = _run_campbell(system, args.lp_rpm_max, args.n_speeds, args.n_modes,
-                      progress=not args.json, backend=parallel_backend(args))
+                      progress=not args.json, backend=backend_from_args(args))
     if args.out:
         from dualrotor_gym.plots import plot_campbell
 
@@ -128,5 +126,5 @@ def add_parsers(sub: Any) -> None:
     c.add_argument("--lp-rpm-max", type=_nonneg_float, help="top LP speed (default 1.2x op)")
     c.add_argument("--n-speeds", type=_positive_int, default=41)
     c.add_argument("--n-modes", type=_positive_int, default=14)
-    _add_parallel_options(c)
+    add_backend_options(c)
     c.set_defaults(func=cmd_campbell)

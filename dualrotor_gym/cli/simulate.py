@@ -11,7 +11,6 @@ import numpy as np
 
 from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.cli._common import (
-    _add_parallel_options,
     _add_seal_options,
     _add_spec_argument,
     _add_speed_options,
@@ -20,12 +19,12 @@ from dualrotor_gym.cli._common import (
     _positive_int,
     _save,
     _system,
-    parallel_backend,
     seal_params,
     seal_values,
     unbalances,
 )
 from dualrotor_gym.errors import ParameterError, SpecError
+from dualrotor_gym.parallel import add_backend_options, backend_from_args
 
 if TYPE_CHECKING:
     from dualrotor_gym.analysis.waterfall_result import WaterfallResult
@@ -85,7 +84,7 @@ def cmd_waterfall(args: argparse.Namespace) -> int:
                   channels=[f"{sup}.x" for sup in args.supports], settle=args.settle,
                   window=args.window, dt=args.dt, model=args.model, n_modes=args.modes,
                   f_max=args.f_max, divergence_limit=args.divergence_limit,
-                  rub_clearance=args.rub_clearance, backend=parallel_backend(args),
+                  rub_clearance=args.rub_clearance, backend=backend_from_args(args),
                   progress=not args.json)
     written = []
     if args.save:
@@ -150,7 +149,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
     values = seal_values(args, spec)
     base = SealParams(k_s=float(ks[0]), N0=values["N0"], mu=float(mus[0]), r_s=values["r_s"])
     m = stability_map(system, rpm_to_rad_s(lp_rpm), rpm_to_rad_s(hp_rpm), base, "k_s", ks,
-                      "mu", mus, n_modes=args.n_modes, backend=parallel_backend(args),
+                      "mu", mus, n_modes=args.n_modes, backend=backend_from_args(args),
                       progress=not args.json)
     boundary = stability_boundary(m)
     if args.out:
@@ -224,7 +223,7 @@ def _add_waterfall_parser(sub: Any) -> None:
     _add_divergence_option(w)
     w.add_argument("--rub-clearance", type=_nonneg_float,
                    help="radial clearance at the seal, m (default: no rub check)")
-    _add_parallel_options(w)
+    add_backend_options(w)
     w.add_argument("--out", help="PNG file of the waterfall(s)")
     w.add_argument("--save", help="save the spectra to this .npz file")
     w.add_argument("--json", action="store_true", help="print the spectra as JSON")
@@ -242,7 +241,7 @@ def _add_stability_parser(sub: Any) -> None:
     _add_seal_options(b, k_s=False, mu=False)
     b.add_argument("--n-modes", type=_positive_int, default=40,
                    help="lowest modes searched for the largest growth rate")
-    _add_parallel_options(b)
+    add_backend_options(b)
     b.add_argument("--out", help="PNG file of the map")
     b.add_argument("--json", action="store_true", help="print the grid and boundary as JSON")
     b.set_defaults(func=cmd_stability)

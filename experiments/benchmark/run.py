@@ -8,6 +8,15 @@ Run from the repository root::
     python experiments/benchmark/run.py --env DualRotorSeal-v0 --full --ppo-steps 1000000
                                                    # the published v0 benchmark
 
+``--jobs N`` / ``--ray [ADDRESS]`` (:mod:`dualrotor_gym.parallel`) run the cells and the PPO
+training seeds as parallel tasks (N local processes, or Ray: a local instance, or a cluster
+at ADDRESS after ``ray start --head``), one cell or one seed per task, each seed in its own
+run folder; the results file is the same. A seed whose folder holds a checkpoint of the
+same config but is not complete (a killed run or a lost worker; Ray retries a task whose
+worker died) resumes from its latest checkpoint (``agents.train_ppo.train(None, DIR,
+resume=True)``; recorded as ``resumed_from_step``). A cell that raises is recorded as an
+error, the other cells are kept. Default: serial, as before.
+
 ``--env`` picks the env version (:mod:`bench_common`): ``DualRotorSeal-v1`` (default; artefacts
 in ``v1/``: agents zero, velocity, static, lqr, lqg, ppo; cases ``default``, ``train``,
 ``test``; the seeds are trained from scratch with the tuned defaults,
@@ -54,6 +63,15 @@ from typing import Any
 
 from threadpoolctl import threadpool_limits
 
+from dualrotor_gym.parallel import (
+    SERIAL,
+    Backend,
+    TaskError,
+    add_backend_options,
+    backend_from_args,
+    map_tasks,
+)
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_common import AGENTS, CASES, PRIVILEGED, check_env, default_env_kwargs, out_dir
 from report import markdown
@@ -86,15 +104,36 @@ def cell(agent: str, case: str, env_kwargs: dict[str, Any], args: argparse.Names
             "wall_s": round(time.perf_counter() - t0, 2)}
 
 
-def train_ppo_seeds(args: argparse.Namespace, root: Path) -> tuple[list[Path], dict[str, Any]]:
-    """Train (or reuse, if already trained to the same length) PPO at seeds
-    ``0..ppo_seeds-1``: v1 from scratch with the tuned defaults (``PPOConfig.tuned``), v0
-    with the shipped v0 policy's config; returns the run directories and the training
-    record (config, wall time per seed)."""
+def _cell_task(shared: tuple[dict[str, Any], argparse.Namespace],
+               which: tuple[str, str, str]) -> dict[str, Any]:
+    """One cell as a task: ``which`` = (agent, case, label)."""
+    agent, case, label = which
+    return cell(agent, case, shared[0], shared[1], label=label)
+
+
+def run_cells(which: list[tuple[str, str, str]], env_kwargs: dict[str, Any],
+              args: argparse.Namespace, backend: Backend = SERIAL) -> list[dict[str, Any]]:
+    """The cells ``(agent, case, label)`` on ``backend``, in order; a cell that raised is
+    recorded as an error (``ok`` False), the finished ones are kept."""
+    if backend.name != "serial":  # one bar over the cells, none per cell from the workers
+        args = argparse.Namespace(**{**vars(args), "no_progress": True})
+    try:
+        return map_tasks(_cell_task, which, backend=backend, shared=(env_kwargs, args),
+                         progress=backend.name != "serial", desc="cells", unit="cell")
+    except TaskError as exc:
+        return [r if r is not None else
+                {"agent": w[2], "case": w[1], "ok": False, "missing": False,
+                 "error": exc.failed[i], "wall_s": None}
+                for i, (w, r) in enumerate(zip(which, exc.results, strict=True))]
+
+
+def _seed_config(args: argparse.Namespace) -> Any:
+    """The training config of the seeds (seed 0): v0 the shipped v0 policy's, v1 the tuned
+    defaults; ``--ppo-steps`` overrides the length."""
     import dataclasses
 
-    from agents.ppo import CONFIG_FILE, MODEL_FILE, SHIPPED_POLICIES
-    from agents.train_ppo import PPOConfig, train
+    from agents.ppo import CONFIG_FILE, SHIPPED_POLICIES
+    from agents.train_ppo import PPOConfig
 
     shipped = SHIPPED_POLICIES[args.env] / CONFIG_FILE
     if args.env == "DualRotorSeal-v0" and shipped.is_file():
@@ -103,35 +142,72 @@ def train_ppo_seeds(args: argparse.Namespace, root: Path) -> tuple[list[Path], d
         base = PPOConfig.tuned(args.env)
     if args.ppo_steps is not None:
         base = dataclasses.replace(base, total_timesteps=args.ppo_steps)
-    dirs, record = [], {"config": base.to_json(), "seeds": {}}
-    for s in range(args.ppo_seeds):
-        cfg = dataclasses.replace(base, seed=s)
-        d = root / f"seed_{s}"
-        done = d / CONFIG_FILE
-        if (d / MODEL_FILE).is_file() and done.is_file() and not args.retrain:
-            prev = json.loads(done.read_text())
-            # checkpoints are saved without drawing random numbers: a run saved at other
-            # intervals trained the same parameters
-            same = dataclasses.replace(PPOConfig.from_json(prev),
-                                       checkpoint_every=cfg.checkpoint_every) == cfg
-            if (same
-                    and prev.get("result", {}).get("num_timesteps", 0) >= cfg.total_timesteps):
-                dirs.append(d)
-                record["seeds"][str(s)] = {"reused": True, **prev["result"]}
-                continue
-        t0 = time.perf_counter()
-        try:
-            model = train(cfg, d, progress=not args.no_progress)
-        except Exception as exc:  # recorded in the results: the other cells still run
-            record["seeds"][str(s)] = {"error": f"{type(exc).__name__}: {exc}"}
-            continue
-        venv = model.get_env()
-        if venv is not None:
-            venv.close()
-        dirs.append(d)
-        record["seeds"][str(s)] = {"reused": False,
-                                   "wall_s": round(time.perf_counter() - t0, 1)}
-    return dirs, record
+    return base
+
+
+def _same_run(cfg: Any, saved: dict[str, Any]) -> bool:
+    """Whether a run folder's ``config.json`` is of ``cfg`` (checkpoints are saved without
+    drawing random numbers: a run saved at other intervals trained the same parameters)."""
+    import dataclasses
+
+    from agents.train_ppo import PPOConfig
+
+    return bool(dataclasses.replace(PPOConfig.from_json(saved),
+                                    checkpoint_every=cfg.checkpoint_every) == cfg)
+
+
+def train_seed(shared: tuple[Any, Path, bool, bool], s: int
+               ) -> tuple[Path | None, dict[str, Any]]:
+    """Train (or reuse, or resume) seed ``s`` in ``root/seed_<s>``; ``shared`` = (base
+    config, root, retrain, progress). Returns the run folder (None: failed) and its
+    training record."""
+    import dataclasses
+
+    from agents.ppo import CONFIG_FILE, MODEL_FILE
+    from agents.train_ppo import latest_checkpoint, train
+
+    base, root, retrain, progress = shared
+    cfg = dataclasses.replace(base, seed=s)
+    d = root / f"seed_{s}"
+    done = d / CONFIG_FILE
+    prev = json.loads(done.read_text()) if done.is_file() and not retrain else None
+    if prev is not None and _same_run(cfg, prev) and (d / MODEL_FILE).is_file() \
+            and prev.get("result", {}).get("num_timesteps", 0) >= cfg.total_timesteps:
+        return d, {"reused": True, **prev["result"]}
+    ckpt = latest_checkpoint(d) if prev is not None and _same_run(cfg, prev) else None
+    t0 = time.perf_counter()
+    try:
+        if ckpt is not None:  # an interrupted run of this config: go on from it
+            model = train(None, d, resume=True, total_timesteps=cfg.total_timesteps,
+                          progress=progress)
+        else:
+            model = train(cfg, d, progress=progress)
+    except Exception as exc:  # recorded in the results: the other cells still run
+        return None, {"error": f"{type(exc).__name__}: {exc}"}
+    venv = model.get_env()
+    if venv is not None:
+        venv.close()
+    record: dict[str, Any] = {"reused": False, "wall_s": round(time.perf_counter() - t0, 1)}
+    if ckpt is not None:
+        record["resumed_from_step"] = int(json.loads((ckpt / "state.json").read_text())
+                                          ["num_timesteps"])
+    return d, record
+
+
+def train_ppo_seeds(args: argparse.Namespace, root: Path, backend: Backend = SERIAL
+                    ) -> tuple[list[Path], dict[str, Any]]:
+    """Train (or reuse, if already trained to the same length; or resume, if interrupted)
+    PPO at seeds ``0..ppo_seeds-1``, one task per seed on ``backend``: v1 from scratch with
+    the tuned defaults (``PPOConfig.tuned``), v0 with the shipped v0 policy's config;
+    returns the run directories and the training record (config, wall time per seed)."""
+    base = _seed_config(args)
+    serial = backend.name == "serial"
+    out = map_tasks(train_seed, list(range(args.ppo_seeds)), backend=backend,
+                    shared=(base, root, bool(args.retrain), serial and not args.no_progress),
+                    progress=not serial and not args.no_progress, desc="PPO seeds",
+                    unit="seed")
+    record = {"config": base.to_json(), "seeds": {str(s): rec for s, (_, rec) in enumerate(out)}}
+    return [d for d, _ in out if d is not None], record
 
 
 def seed_aggregate(cells: list[dict[str, Any]], zero: dict[str, Any] | None
@@ -181,7 +257,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     if args.env_kwargs is not None:
         env_kwargs, source = json.loads(args.env_kwargs), "--env-kwargs"
     cases, agents = CASES[args.env], AGENTS[args.env]
-    cells = [cell(a, c, env_kwargs, args) for c in cases for a in agents]
+    backend = backend_from_args(args)
+    cells = run_cells([(a, c, a) for c in cases for a in agents], env_kwargs, args, backend)
     doc: dict[str, Any] = {
         "env": args.env, "episodes": args.episodes, "seed": args.seed,
         "max_episode_steps": args.max_episode_steps, "env_kwargs": env_kwargs,
@@ -194,14 +271,15 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     if args.full:
         t0 = time.perf_counter()
         try:
-            dirs, record = train_ppo_seeds(args, Path(args.ppo_dir))
+            dirs, record = train_ppo_seeds(args, Path(args.ppo_dir), backend)
         except ImportError as exc:
             doc["ppo_seeds"] = {"error": f"ImportError: {exc}"}
         else:
             per_case = {}
-            for c in cases:
-                seed_cells = [cell(f"ppo:{d}", c, env_kwargs, args, label=f"ppo:{d.name}")
-                              for d in dirs]
+            all_seed_cells = run_cells([(f"ppo:{d}", c, f"ppo:{d.name}") for c in cases
+                                        for d in dirs], env_kwargs, args, backend)
+            for k, c in enumerate(cases):
+                seed_cells = all_seed_cells[k * len(dirs):(k + 1) * len(dirs)]
                 zero = next((x for x in cells if x["case"] == c and x["agent"] == "zero"),
                             None)
                 per_case[c] = {"cells": seed_cells,
@@ -247,6 +325,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--figure-seconds", type=float, default=4.0,
                    help="episode length of the figure, s (default 4)")
     p.add_argument("--no-progress", action="store_true")
+    add_backend_options(p)  # --jobs N / --ray [ADDRESS]: cells and seeds as parallel tasks
     p.add_argument("--out", default=None,
                    help="output folder (default: v1/ for v1, this folder for v0; --quick: a "
                         "temporary one)")
