@@ -108,12 +108,14 @@ def _jobs(text: str) -> int:
     return v
 
 
-def add_backend_options(p: argparse.ArgumentParser) -> None:
+def add_backend_options(p: argparse.ArgumentParser, default_jobs: int = 1) -> None:
     """``--jobs N`` / ``--ray [ADDRESS]`` on ``p`` (mutually exclusive): where a command's
-    independent tasks run, the same on every command (see :func:`backend_from_args`)."""
+    independent tasks run, the same on every command (see :func:`backend_from_args`);
+    ``default_jobs``: the default of ``--jobs`` (1: serial)."""
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--jobs", type=_jobs, default=1,
-                   help="local worker processes (default 1: serial)")
+    g.add_argument("--jobs", type=_jobs, default=default_jobs,
+                   help=f"local worker processes (default {default_jobs}"
+                        f"{': serial' if default_jobs == 1 else ''})")
     g.add_argument("--ray", nargs="?", const=True, default=False, metavar="ADDRESS",
                    help="run the tasks on Ray: alone, a local Ray instance; with an "
                         "address (e.g. auto, HOST:6379), an existing cluster (needs the "

@@ -101,3 +101,54 @@ def test_evaluate_same_document_on_every_backend(ray_local: Any) -> None:
     serial = evaluate("DualRotorSeal-v1", "zero", **kw)
     assert evaluate("DualRotorSeal-v1", "zero", backend=Backend(jobs=2), **kw) == serial
     assert evaluate("DualRotorSeal-v1", "zero", backend=Backend(ray=True), **kw) == serial
+
+
+def _benchmark_run() -> Any:
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "experiments" / "benchmark" / "run.py"
+    spec = importlib.util.spec_from_file_location("benchmark_run_parallel", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_benchmark_seed_resumes_from_its_checkpoint(tmp_path: Any,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """A seed folder with its config and a checkpoint but no result (a killed worker) is
+    resumed, a complete one reused, an empty one trained anew (``train`` stubbed)."""
+    import dataclasses
+
+    import agents.train_ppo as tp
+    from agents.ppo import CONFIG_FILE, MODEL_FILE, VECNORM_FILE
+
+    bench = _benchmark_run()
+    base = dataclasses.replace(tp.PPOConfig.tuned("DualRotorSeal-v1"), total_timesteps=100)
+    calls: list[tuple[Any, str, bool]] = []
+
+    class _Model:
+        def get_env(self) -> None:
+            return None
+
+    def fake_train(cfg: Any, out: Any, *, resume: bool = False, **_: Any) -> _Model:
+        calls.append((cfg, out.name, resume))
+        return _Model()
+
+    monkeypatch.setattr(tp, "train", fake_train)
+    for s, result in ((1, None), (2, {"num_timesteps": 100})):  # killed; complete
+        d = tmp_path / f"seed_{s}"
+        cfg = dataclasses.replace(base, seed=s)
+        meta = {**cfg.to_json(), **({"result": result} if result else {})}
+        ck = d / tp.CHECKPOINT_DIR / "step_50"
+        ck.mkdir(parents=True)
+        for f in (MODEL_FILE, VECNORM_FILE):
+            (ck / f).write_text("")
+            (d / f).write_text("")
+        (ck / "state.json").write_text(json.dumps({"num_timesteps": 50}))
+        (d / CONFIG_FILE).write_text(json.dumps(meta))
+    out = [bench.train_seed((base, tmp_path, False, False), s) for s in range(3)]
+    assert [c[1:] for c in calls] == [("seed_0", False), ("seed_1", True)]
+    assert calls[1][0] is None  # resume: the run's own config
+    assert out[1][1]["resumed_from_step"] == 50 and out[2][1]["reused"] is True

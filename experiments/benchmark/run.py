@@ -115,11 +115,12 @@ def run_cells(which: list[tuple[str, str, str]], env_kwargs: dict[str, Any],
               args: argparse.Namespace, backend: Backend = SERIAL) -> list[dict[str, Any]]:
     """The cells ``(agent, case, label)`` on ``backend``, in order; a cell that raised is
     recorded as an error (``ok`` False), the finished ones are kept."""
+    bar = backend.name != "serial" and not args.no_progress
     if backend.name != "serial":  # one bar over the cells, none per cell from the workers
         args = argparse.Namespace(**{**vars(args), "no_progress": True})
     try:
         return map_tasks(_cell_task, which, backend=backend, shared=(env_kwargs, args),
-                         progress=backend.name != "serial", desc="cells", unit="cell")
+                         progress=bar, desc="cells", unit="cell")
     except TaskError as exc:
         return [r if r is not None else
                 {"agent": w[2], "case": w[1], "ok": False, "missing": False,

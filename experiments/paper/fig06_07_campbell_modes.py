@@ -1,12 +1,14 @@
 """Figs. 6 and 7 of the paper: Campbell diagram and forward mode shapes at operating speed.
 
-Run: ``python experiments/paper/fig06_07_campbell_modes.py``; writes
+Run: ``python experiments/paper/fig06_07_campbell_modes.py [--jobs N | --ray [ADDRESS]]``
+(the speeds' eigenanalyses as parallel tasks; the figures do not depend on it); writes
 ``experiments/paper/figures/fig06_campbell.png`` and ``fig07_mode_shapes.png`` and prints
 the critical speeds.
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -17,15 +19,19 @@ from common import OUT, system
 
 from dualrotor_gym.analysis.campbell import campbell, mode_labels
 from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
+from dualrotor_gym.parallel import add_backend_options, backend_from_args
 from dualrotor_gym.plots import plot_campbell, plot_mode_shapes
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_backend_options(ap)
+    backend = backend_from_args(ap.parse_args())
     sysm = system()
     spec = sysm.spec
     OUT.mkdir(parents=True, exist_ok=True)
     speeds = np.linspace(0.0, rpm_to_rad_s(1.2 * spec.lp_rpm), 61)  # passes the op point
-    c = campbell(sysm, speeds, n_modes=16, progress=True)
+    c = campbell(sysm, speeds, n_modes=16, progress=True, backend=backend)
     fig = plot_campbell(c, operating_lp_rpm=spec.lp_rpm)
     fig.savefig(OUT / "fig06_campbell.png", dpi=130)
     m = modal_analysis(sysm, rpm_to_rad_s(spec.lp_rpm), rpm_to_rad_s(spec.hp_rpm), n_modes=16)

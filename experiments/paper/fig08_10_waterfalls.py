@@ -27,6 +27,7 @@ from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.analysis.spectra import combination_candidates, find_peaks, label_peaks
 from dualrotor_gym.analysis.waterfall import WaterfallResult, waterfall
 from dualrotor_gym.dynamics.seal import SealParams
+from dualrotor_gym.parallel import add_backend_options, backend_from_args
 
 REL = 0.05  # a component counts when above this fraction of the largest line at its speed
 
@@ -62,14 +63,16 @@ def main() -> None:
     ap.add_argument("--settle", type=float, default=2.0, help="settling time, s")
     ap.add_argument("--window", type=float, default=0.5, help="analysis window, s")
     ap.add_argument("--dt", type=float, default=1e-4, help="time step, s")
-    ap.add_argument("--jobs", type=int, default=2, help="parallel processes")
+    add_backend_options(ap, default_jobs=2)  # --jobs N (default 2) / --ray [ADDRESS]
     ap.add_argument("--cases", nargs="*", default=list(CASES), help="e.g. 8a 9b")
     args = ap.parse_args()
+    backend = backend_from_args(args)
     sysm = system()
     assert sysm.spec.seal is not None and sysm.spec.seal.r_s is not None
     lp = np.linspace(rpm_to_rad_s(1000.0), rpm_to_rad_s(11000.0), args.n_speeds)
     ratio = sysm.spec.speed_ratio
-    sweep = campbell(sysm, np.concatenate([[0.0], lp]), n_modes=16, find_critical_speeds=False)
+    sweep = campbell(sysm, np.concatenate([[0.0], lp]), n_modes=16, find_critical_speeds=False,
+                     backend=backend)
     names = [sweep.labels_at(i + 1) for i in range(lp.size)]
     freqs = sweep.frequency_hz[1:]
     OUT.mkdir(parents=True, exist_ok=True)
@@ -81,7 +84,7 @@ def main() -> None:
         params = SealParams(k_s=case.k_s, N0=case.N0, mu=case.mu, r_s=sysm.spec.seal.r_s)
         w = waterfall(None, lp, speed_ratio=ratio, seal=params, unbalance=unbalance(sysm),
                       settle=args.settle, window=args.window, dt=args.dt, start="rest",
-                      f_max=600.0, n_jobs=args.jobs, progress=True)
+                      f_max=600.0, backend=backend, progress=True)
         w.save(OUT / f"waterfall_{key}.npz")
         plot_waterfalls(w).savefig(OUT / f"fig{key[:-1].zfill(2)}{key[-1]}_waterfall.png",
                                    dpi=110)
