@@ -15,9 +15,13 @@ results in input order, with a tqdm progress bar on stderr. Three backends, chos
   as it has cores. Every node needs this package installed.
 
 Results do not depend on the backend or the worker count: every task runs with one
-BLAS/OpenMP thread (threadpoolctl), in the serial path too (the same arithmetic everywhere,
-and no oversubscribed cores), and a task that draws random numbers must carry its own seed
-in its inputs (seeding per task, never per worker).
+BLAS/OpenMP thread, in the serial path too (the same arithmetic everywhere, and no
+oversubscribed cores), and a task that draws random numbers must carry its own seed in its
+inputs (seeding per task, never per worker). One thread is set twice: threadpoolctl in
+each task, for the libraries loaded already (numpy's and scipy's OpenBLAS: this module
+loads scipy's), and :data:`ONE_THREAD_ENV` in the workers' environment, for those a task
+loads itself (threadpoolctl cannot limit a library loaded inside its context; scipy's
+OpenBLAS left at two threads changed an evaluation episode's return by 2e-14 relative).
 
 ``shared`` (optional) is an object every task needs, e.g. the assembled model: it is sent
 once per worker (process pool: the initialiser; Ray: one object in the object store), not
