@@ -129,3 +129,4 @@ def _add_unbalance_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--unbalance-hp", type=_nonneg_float, default=hp_mag,
                    help="HP unbalance, kg m (default: G2.5 on the 22 kg HPT1 disk)")
     p.add_argument("--unbalance-hp-node", type=int, default=hp_node, help="HP unbalance node")
+
