@@ -144,7 +144,8 @@ class PPOAgent(Agent):
             The directory or one of its files does not exist.
         ValueError
             ``env``'s spaces differ from the policy's (the message says how, and which env
-            kwargs the policy was trained with).
+            kwargs the policy was trained with), or one of the files is corrupt (the
+            message names it).
         """
         from stable_baselines3 import PPO
 
@@ -156,12 +157,26 @@ class PPOAgent(Agent):
         missing = [f for f in (MODEL_FILE, VECNORM_FILE, CONFIG_FILE) if not (d / f).is_file()]
         if missing:
             raise FileNotFoundError(f"PPO policy directory {d} lacks {', '.join(missing)}")
-        config = json.loads((d / CONFIG_FILE).read_text())
+        try:
+            config = json.loads((d / CONFIG_FILE).read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{d / CONFIG_FILE} is not a readable JSON file: {exc}") from exc
         if env is not None:
             cls._check_spaces(config, env, d)
-        model = PPO.load(d / MODEL_FILE, device=device)
+        try:
+            model = PPO.load(d / MODEL_FILE, device=device)
+        except Exception as exc:  # zipfile, torch and pickle errors: any means unreadable
+            raise ValueError(f"{d / MODEL_FILE} is not a readable SB3 PPO model "
+                             f"({type(exc).__name__}: {exc})") from exc
         blob = (d / VECNORM_FILE).read_bytes()
-        obs_norm = pickle.loads(blob)  # SB3's own format: trusted files only
+        try:
+            obs_norm = pickle.loads(blob)  # SB3's own format: trusted files only
+        except Exception as exc:  # corrupt or truncated: UnpicklingError, EOFError, ...
+            raise ValueError(f"{d / VECNORM_FILE} is not a readable VecNormalize pickle "
+                             f"({type(exc).__name__}: {exc})") from exc
+        if not hasattr(obs_norm, "normalize_obs"):
+            raise ValueError(f"{d / VECNORM_FILE} holds a {type(obs_norm).__name__}, not "
+                             "SB3's VecNormalize statistics")
         return cls(model, obs_norm, config, obs_norm_file=blob)
 
     @staticmethod

@@ -49,6 +49,8 @@ import argparse
 import dataclasses
 import importlib.util
 import json
+import re
+import shutil
 import sys
 import time
 from collections.abc import Callable
@@ -78,7 +80,8 @@ from agents.ppo_config import DEFAULT_ENV_ID, DEFAULT_ENV_KWARGS, TUNED, V0_ENV_
 from dualrotor_gym.envs.sb3 import GymnasiumVecEnvAdapter
 
 __all__ = ["CHECKPOINT_DIR", "DEFAULT_ENV_ID", "DEFAULT_ENV_KWARGS", "LOG_FILE", "TUNED",
-           "V0_ENV_KWARGS", "ActionScaleVecEnv", "PPOConfig", "latest_checkpoint", "main",
+           "V0_ENV_KWARGS", "ActionScaleVecEnv", "PPOConfig", "check_env_kwargs",
+           "latest_checkpoint", "main",
            "make_venv", "save_policy", "train"]
 
 class ActionScaleVecEnv(VecEnvWrapper):
@@ -245,7 +248,12 @@ def _parser() -> argparse.ArgumentParser:
     d = PPOConfig()
     p = argparse.ArgumentParser(prog="dualrotor-gym train", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", default=None, help="output directory (required unless --resume)")
+    p.add_argument("--out", default=None, help="output directory (required unless --resume; "
+                                               "an existing non-empty one needs --force)")
+    p.add_argument("--force", action="store_true",
+                   help="start a new run in a non-empty --out folder: the previous run's "
+                        "files there (model, statistics, config, log, checkpoints) are "
+                        "deleted first")
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run in DIR from its latest checkpoint, with its own "
                         "config (--total-steps may extend it)")
@@ -278,6 +286,40 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+_RUN_FILES = (MODEL_FILE, VECNORM_FILE, CONFIG_FILE, LOG_FILE)
+
+
+def _new_run_folder(out: Path, force: bool) -> None:
+    """Refuse a new run in a non-empty folder (two runs' checkpoints would mix) unless
+    ``force``, which deletes the previous run's files there (and nothing else)."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} exists and is not a folder")
+    if not out.is_dir() or not any(out.iterdir()):
+        return
+    if not force:
+        raise ValueError(f"--out {out} is not empty (a previous run?): give another folder, "
+                         f"--resume {out} to continue it, or --force to replace it")
+    for name in _RUN_FILES:
+        (out / name).unlink(missing_ok=True)
+    if (out / CHECKPOINT_DIR).is_dir():
+        shutil.rmtree(out / CHECKPOINT_DIR)
+
+
+def check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
+    """Build ``env_id`` with ``env_kwargs`` once, so that an unknown id, an argument the env
+    does not take or a bad value fails now, as ValueError naming ``--env-kwargs``."""
+    try:
+        gym.make(env_id, **env_kwargs).close()
+    except gym.error.Error as exc:
+        raise ValueError(f"--env: {exc}") from None
+    except TypeError as exc:
+        bad = re.findall(r"unexpected keyword argument '(\w+)'", str(exc))
+        what = f"the argument {', '.join(bad)}" if bad else "these arguments"
+        raise ValueError(f"--env-kwargs: {env_id} does not take {what} ({exc})") from None
+    except ValueError as exc:
+        raise ValueError(f"--env-kwargs: {exc}") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     """CLI entry point (``python -m agents.train_ppo --help``)."""
     args = _parser().parse_args(argv)
@@ -285,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     kw = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
     out = args.resume or args.out
     if out is None or (args.resume and args.out and Path(args.out) != Path(args.resume)):
-        print("error: give --out DIR for a new run, or --resume DIR alone")
+        print("error: give --out DIR for a new run, or --resume DIR alone", file=sys.stderr)
         return 2
     try:
         if args.env_kwargs is not None:
@@ -294,6 +336,9 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError(f"--env-kwargs must be a JSON object, got {args.env_kwargs}")
             kw["env_kwargs"] = env_kw
         cfg = None if args.resume else PPOConfig.tuned(args.env, **kw)
+        if cfg is not None:
+            _new_run_folder(Path(out), args.force)
+            check_env_kwargs(cfg.env_id, cfg.env_kwargs)
         model = train(cfg, out, resume=bool(args.resume), total_timesteps=args.total_timesteps,
                       progress=not args.no_progress, tensorboard=args.tensorboard,
                       verbose=args.verbose)

@@ -194,9 +194,22 @@ def tune_gain(env: Any | None = None, gains: Array | None = None, gain_margin: f
     return best, gains, rates, c_max
 
 
-if __name__ == "__main__":
+def _main(argv: list[str] | None = None) -> int:
+    """``python -m agents.velocity``: the gain sweep of :func:`tune_gain`, printed."""
+    import argparse
+
+    argparse.ArgumentParser(
+        prog="python -m agents.velocity",
+        description="Sweep the velocity-feedback gain on DualRotorSeal-v0 (k_s 5e7 N/m, "
+                    "mu 0.3, N0 50 N) and print the growth rate per gain, the saturation "
+                    "cap and the best gain with a gain margin of 2.").parse_args(argv)
     best, gs, rs, cap = tune_gain()
     for c, r in zip(gs, rs, strict=True):
         flag = "" if c <= cap else "  (saturates)"
         print(f"c = {c:10.4g} N s/m   growth rate {r:+9.4f} 1/s{flag}")
     print(f"saturation cap {cap:.4g} N s/m; best with gain margin 2: {best:.4g} N s/m")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())

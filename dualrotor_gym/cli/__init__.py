@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from dualrotor_gym import __version__
 from dualrotor_gym.cli._common import SEAL_DEFAULTS, seal_params, seal_values, unbalances
 from dualrotor_gym.cli.agents import add_parsers as _add_agent_parsers
 from dualrotor_gym.cli.modal import add_parsers as _add_modal_parsers
@@ -40,6 +41,7 @@ __all__ = ["SEAL_DEFAULTS", "build_parser", "main", "seal_params", "seal_values"
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="dualrotor-gym", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     _add_modal_parsers(sub)  # demo, modal, campbell
     _add_simulate_parsers(sub)  # simulate, waterfall, stability

@@ -1,15 +1,17 @@
 """What the subcommands share: option types, the seal and unbalance options and their
-resolution against the rotor file, the model loader and the figure writer."""
+resolution against the rotor file, the model loader, the output-path check and the figure
+writer."""
 
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from dualrotor_gym.errors import SpecError
+from dualrotor_gym.errors import ParameterError, SpecError
 from dualrotor_gym.fe.assembly import RotorSystem, assemble
 from dualrotor_gym.fe.spec import DEFAULT_SEAL_RADIUS, RotorSystemSpec
 
@@ -22,25 +24,78 @@ def _system(spec: str | None) -> RotorSystem:
     return assemble(spec)
 
 
-def _positive_int(text: str) -> int:
-    v = int(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
+def _int_at_least(text: str, lo: int) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = lo - 1
+    if v < lo:
+        raise argparse.ArgumentTypeError(f"must be an integer >= {lo}, got {text!r}")
     return v
+
+
+def _positive_int(text: str) -> int:
+    return _int_at_least(text, 1)
 
 
 def _nonneg_int(text: str) -> int:
-    v = int(text)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
-    return v
+    return _int_at_least(text, 0)
 
 
 def _nonneg_float(text: str) -> float:
-    v = float(text)
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
     if not np.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
     return v
+
+
+#: what the figure-writing options accept (matplotlib picks the format by the suffix)
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def _writable_folder(option: str, folder: Path) -> None:
+    """Create ``folder`` (and its parents) or raise ParameterError naming ``option``."""
+    for p in (folder, *folder.parents):
+        if p.exists() and not p.is_dir():
+            raise ParameterError(f"{option}: {p} exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"{option}: cannot create the folder {folder}: "
+                             f"{exc.strerror or exc}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ParameterError(f"{option}: the folder {folder} is not writable")
+
+
+def output_path(option: str, value: str | None, suffixes: tuple[str, ...] | None = None
+                ) -> Path | None:
+    """The file (or, with ``suffixes=None``, the folder) an output option names, checked
+    before any computation: parent folders created, an existing folder refused as a file
+    name, the suffix one of ``suffixes`` (none given: the first one is appended, the name
+    returned is the one written). None when the option is not given. Raises
+    ParameterError naming ``option``."""
+    if value is None:
+        return None
+    if not value.strip():
+        raise ParameterError(f"{option} must name a {'file' if suffixes else 'folder'}, "
+                             f"got {value!r}")
+    path = Path(value).expanduser()
+    if suffixes is None:
+        _writable_folder(option, path)
+        return path
+    if path.is_dir() or value.endswith(("/", os.sep)):
+        raise ParameterError(f"{option} must name a file ({'/'.join(suffixes)}), got the "
+                             f"folder {value}")
+    if not path.suffix:
+        path = path.with_name(path.name + suffixes[0])
+    elif path.suffix.lower() not in suffixes:
+        raise ParameterError(f"{option} must end in {' or '.join(suffixes)} (the format "
+                             f"written), got {value}")
+    _writable_folder(option, path.parent)
+    return path
 
 
 def _save(fig: Any, path: Path) -> None:

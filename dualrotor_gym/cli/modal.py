@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -12,12 +11,14 @@ import numpy as np
 from dualrotor_gym.analysis.campbell import CampbellResult, campbell, mode_labels
 from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.cli._common import (
+    FIGURE_SUFFIXES,
     _add_spec_argument,
     _add_speed_options,
     _nonneg_float,
     _positive_int,
     _save,
     _system,
+    output_path,
 )
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.fe.assembly import RotorSystem
@@ -46,15 +47,16 @@ def cmd_modal(args: argparse.Namespace) -> int:
 
 
 def cmd_campbell(args: argparse.Namespace) -> int:
+    out = output_path("--out", args.out, FIGURE_SUFFIXES)
     system = _system(args.spec)
     c = _run_campbell(system, args.lp_rpm_max, args.n_speeds, args.n_modes,
                       progress=not args.json, backend=backend_from_args(args))
-    if args.out:
+    if out is not None:
         from dualrotor_gym.plots import plot_campbell
 
-        _save(plot_campbell(c, operating_lp_rpm=system.spec.lp_rpm), Path(args.out))
+        _save(plot_campbell(c, operating_lp_rpm=system.spec.lp_rpm), out)
         if not args.json:
-            print(f"wrote {args.out}")
+            print(f"wrote {out}")
     if args.json:
         print(json.dumps(c.to_dict()))
     elif not args.out:
@@ -74,9 +76,10 @@ def _print_criticals(c: CampbellResult) -> None:
 def cmd_demo(args: argparse.Namespace) -> int:
     from dualrotor_gym.plots import plot_campbell, plot_mode_shapes, plot_rotor
 
+    out = output_path("--out", args.out)
+    assert out is not None  # --out has a default
     system = _system(args.spec)
     spec = system.spec
-    out = Path(args.out)
     n_el = sum(len(r.elements) for r in spec.rotors)
     n_disk = sum(len(r.disks) for r in spec.rotors)
     print(f"{spec.name}\n  {len(system.nodes)} nodes, {n_el} beam elements, {n_disk} mass "
@@ -121,7 +124,7 @@ def add_parsers(sub: Any) -> None:
 
     c = sub.add_parser("campbell", help="Campbell diagram along the operating speed ratio")
     _add_spec_argument(c)
-    c.add_argument("--out", help="PNG file to write")
+    c.add_argument("--out", help="figure file to write (.png, .pdf or .svg; no suffix: .png)")
     c.add_argument("--json", action="store_true", help="print branches and critical speeds")
     c.add_argument("--lp-rpm-max", type=_nonneg_float, help="top LP speed (default 1.2x op)")
     c.add_argument("--n-speeds", type=_positive_int, default=41)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.cli._common import (
+    FIGURE_SUFFIXES,
     _add_seal_options,
     _add_spec_argument,
     _add_speed_options,
@@ -19,6 +19,7 @@ from dualrotor_gym.cli._common import (
     _positive_int,
     _save,
     _system,
+    output_path,
     seal_params,
     seal_values,
     unbalances,
@@ -37,6 +38,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from dualrotor_gym.dynamics.reduction import reduce_model
     from dualrotor_gym.dynamics.seal import SealForce
 
+    out = output_path("--out", args.out, (".npz",))
     system = _system(args.spec)
     spec = system.spec
     lp = rpm_to_rad_s(spec.lp_rpm if args.lp_rpm is None else args.lp_rpm)
@@ -49,8 +51,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                    unbalance=unbalances(args, system), forces=forces,
                    divergence_limit=args.divergence_limit,
                    record_every=args.record_every, progress=not args.json)
-    if args.out:
-        res.save(args.out)
+    if out is not None:
+        out = res.save(out)
     supports = support_summary(res, reference_frequencies(system, lp, hp))
     doc = {"status": res.status, "message": res.message, "t_end": res.t_end,
            "t_stop": float(res.t[-1]) if res.t.size else 0.0, "supports": supports}
@@ -63,14 +65,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                              for p in sup["peaks"][:4])
             print(f"  {name}: peak {sup['peak_m']:.3e} m, rms {sup['rms_m']:.3e} m, "
                   f"{sup['whirl']}; {tops}")
-        if args.out:
-            print(f"wrote {args.out}")
+        if out is not None:
+            print(f"wrote {out}")
     return 0
 
 
 def cmd_waterfall(args: argparse.Namespace) -> int:
     from dualrotor_gym.analysis.waterfall import waterfall
 
+    out = output_path("--out", args.out, FIGURE_SUFFIXES)
+    save = output_path("--save", args.save, (".npz",))
     system = _system(args.spec)
     spec = system.spec
     lo = 0.5 * spec.lp_rpm if args.lp_rpm_min is None else args.lp_rpm_min
@@ -87,13 +91,13 @@ def cmd_waterfall(args: argparse.Namespace) -> int:
                   rub_clearance=args.rub_clearance, backend=backend_from_args(args),
                   progress=not args.json)
     written = []
-    if args.save:
-        written.append(str(w.save(args.save)))
-    if args.out:
+    if save is not None:
+        written.append(str(w.save(save)))
+    if out is not None:
         from dualrotor_gym.plots.response import plot_waterfalls
 
-        _save(plot_waterfalls(w), Path(args.out))
-        written.append(args.out)
+        _save(plot_waterfalls(w), out)
+        written.append(str(out))
     if args.json:
         print(json.dumps(w.to_dict()))
         return 0
@@ -138,6 +142,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
     from dualrotor_gym.analysis.stability import stability_boundary, stability_map
     from dualrotor_gym.dynamics.seal import SealParams
 
+    out = output_path("--out", args.out, FIGURE_SUFFIXES)
     system = _system(args.spec)
     spec = system.spec
     if spec.seal is None:
@@ -152,10 +157,10 @@ def cmd_stability(args: argparse.Namespace) -> int:
                       "mu", mus, n_modes=args.n_modes, backend=backend_from_args(args),
                       progress=not args.json)
     boundary = stability_boundary(m)
-    if args.out:
+    if out is not None:
         from dualrotor_gym.plots.response import plot_stability_map
 
-        _save(plot_stability_map(m), Path(args.out))
+        _save(plot_stability_map(m), out)
     if args.json:
         print(json.dumps({"lp_rpm": lp_rpm, "hp_rpm": hp_rpm, "N0": base.N0, "r_s": base.r_s,
                           "k_s": ks.tolist(), "mu": mus.tolist(),
@@ -172,8 +177,8 @@ def cmd_stability(args: argparse.Namespace) -> int:
         cross = ", ".join(f"{k:.4g}" for k in row["k_s"])
         print(f"  mu = {row['mu']:.3g}: k_s = {cross or 'none in range'} N/m")
     print(f"stable at {100 * boundary['stable_fraction']:.0f}% of the grid")
-    if args.out:
-        print(f"wrote {args.out}")
+    if out is not None:
+        print(f"wrote {out}")
     return 0
 
 
@@ -198,7 +203,7 @@ def _add_simulate_parser(sub: Any) -> None:
     _add_model_options(s)
     s.add_argument("--record-every", type=_positive_int, default=1)
     _add_divergence_option(s)
-    s.add_argument("--out", help="save the histories to this .npz file")
+    s.add_argument("--out", help="save the histories to this .npz file (no suffix: .npz)")
     s.add_argument("--json", action="store_true", help="machine-readable summary")
     s.set_defaults(func=cmd_simulate)
 
@@ -224,7 +229,7 @@ def _add_waterfall_parser(sub: Any) -> None:
     w.add_argument("--rub-clearance", type=_nonneg_float,
                    help="radial clearance at the seal, m (default: no rub check)")
     add_backend_options(w)
-    w.add_argument("--out", help="PNG file of the waterfall(s)")
+    w.add_argument("--out", help="figure of the waterfall(s) (.png, .pdf or .svg)")
     w.add_argument("--save", help="save the spectra to this .npz file")
     w.add_argument("--json", action="store_true", help="print the spectra as JSON")
     w.set_defaults(func=cmd_waterfall)
@@ -242,7 +247,7 @@ def _add_stability_parser(sub: Any) -> None:
     b.add_argument("--n-modes", type=_positive_int, default=40,
                    help="lowest modes searched for the largest growth rate")
     add_backend_options(b)
-    b.add_argument("--out", help="PNG file of the map")
+    b.add_argument("--out", help="figure of the map (.png, .pdf or .svg)")
     b.add_argument("--json", action="store_true", help="print the grid and boundary as JSON")
     b.set_defaults(func=cmd_stability)
 

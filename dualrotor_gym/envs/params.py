@@ -1,5 +1,6 @@
 """Episode parameters of the seal environments: fixed values or per-episode ranges, splits;
-the checks of the v0 environment's arguments.
+the checks of the v0 environment's arguments (:func:`check_env_args`, bounds in
+:data:`SETTING_BOUNDS`).
 
 A parameter is a fixed float or a ``(low, high)`` range sampled uniformly per episode (the
 stiffness ``k_s`` log-uniformly: it spans a factor of several). Named splits give disjoint
@@ -24,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dualrotor_gym.dynamics.seal_params import _N_UNIFORM_RANGE
 from dualrotor_gym.errors import ParameterError
 
 Value = float | tuple[float, float]
@@ -101,21 +103,99 @@ def episode_ranges(split: str | None, k_s: Value | None, mu: Value | None, N0: V
         "perturbation": check_value("perturbation", perturbation, positive=False)}
 
 
+#: Upper bounds of the v0 environment's scalar settings (SI units; the lower bound is 0,
+#: exclusive for ``force_limit``, ``control_dt``, ``dt``, ``rub_clearance``, ``track_tau``
+#: and ``divergence_limit``, inclusive for the others). Physically: a control interval of
+#: at most 1 s; an actuator of at most 1 MN and a lag of at most 10 s; clearances and
+#: limits of at most 1 m (the engine's shafts are ~0.1 m in radius); sensor noise of at
+#: most 1 cm; an order-tracker time constant of at most 100 s; reward weights of at most
+#: 1e6. ``dt`` is bounded by :data:`MAX_SUBSTEPS` per control interval.
+SETTING_BOUNDS = {"force_limit": 1e6, "control_dt": 1.0, "dt": 1.0, "rub_clearance": 1.0,
+                  "track_tau": 100.0, "divergence_limit": 1.0, "actuator_tau": 10.0,
+                  "sensor_noise": 1e-2, "w_nonsync": 1e6, "w_total": 1e6, "w_effort": 1e6}
+#: Newmark substeps per control interval: at most 1000 (``control_dt / dt``; the default
+#: is 5): more would make one step run for seconds, uninterruptible inside the kernel.
+MAX_SUBSTEPS = 1000
+#: ``seal_n_uniform``: the range of ``SealParams.n_uniform`` (quadrature points).
+N_UNIFORM_RANGE = _N_UNIFORM_RANGE
+
+
+def _number(name: str, val: object) -> float:
+    if isinstance(val, bool) or not isinstance(val, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} must be a number, got {val!r}")
+    return float(val)
+
+
 def check_settings(positive: dict[str, float], nonneg: dict[str, float]) -> None:
-    """Raise ParameterError unless every ``positive`` value is finite and > 0 and every
-    ``nonneg`` one finite and >= 0 (checked in that order)."""
-    for name, val in positive.items():
-        if not (np.isfinite(val) and val > 0):
-            raise ParameterError(f"{name} must be finite and > 0, got {val!r}")
-    for name, val in nonneg.items():
-        if not (np.isfinite(val) and val >= 0):
-            raise ParameterError(f"{name} must be finite and >= 0, got {val!r}")
+    """Raise ParameterError unless every ``positive`` value is a finite number > 0 and
+    every ``nonneg`` one a finite number >= 0 (checked in that order), each at most its
+    :data:`SETTING_BOUNDS` entry where it has one."""
+    for names, op in ((positive, ">"), (nonneg, ">=")):
+        for name, val in names.items():
+            f, hi = _number(name, val), SETTING_BOUNDS.get(name, math.inf)
+            if not (np.isfinite(f) and (f > 0 if op == ">" else f >= 0)):
+                raise ParameterError(f"{name} must be finite and {op} 0, got {val!r}")
+            if f > hi:
+                raise ParameterError(f"{name} must be in {'(' if op == '>' else '['}0, "
+                                     f"{hi:g}], got {val!r}")
+
+
+def check_int(name: str, val: object, lo: int, hi: int) -> int:
+    """An integer (not a bool) in ``[lo, hi]``, else ParameterError naming ``name``."""
+    if isinstance(val, bool) or not isinstance(val, (int, np.integer)):
+        raise ParameterError(f"{name} must be an integer in [{lo}, {hi}], got {val!r}")
+    if not lo <= int(val) <= hi:
+        raise ParameterError(f"{name} must be in [{lo}, {hi}], got {val!r}")
+    return int(val)
+
+
+def check_flag(name: str, val: object) -> bool:
+    """A bool (also NumPy's), else ParameterError: 0, 1 or "yes" are refused."""
+    if not isinstance(val, (bool, np.bool_)):
+        raise ParameterError(f"{name} must be True or False, got {val!r}")
+    return bool(val)
+
+
+def check_supports(name: str, val: object) -> tuple[str, ...]:
+    """A non-empty sequence of support names (a bare string is refused: ``"2#"`` would be
+    read as the supports ``"2"`` and ``"#"``)."""
+    if isinstance(val, (str, bytes)) or not isinstance(val, (list, tuple)) or not val or \
+            not all(isinstance(v, str) for v in val):
+        raise ParameterError(f"{name} must be a non-empty list of support names such as "
+                             f"[\"2#\", \"3#\"], got {val!r}")
+    return tuple(val)
+
+
+def check_env_args(*, n_modes: object, seal_n_uniform: object, observe_velocity: object,
+                   observe_action: object, actuators: object, sensors: object,
+                   system: object) -> None:
+    """The v0 environment's non-float arguments: ``n_modes`` an integer >= 1 (its upper
+    bound, the model's DOFs - 1, is checked by the reduction), ``seal_n_uniform`` in
+    :data:`N_UNIFORM_RANGE`, the flags bools, the supports lists of names, ``system`` a
+    RotorSystem or None."""
+    from dualrotor_gym.fe.assembly import RotorSystem
+
+    check_int("n_modes", n_modes, 1, 10**6)
+    check_int("seal_n_uniform", seal_n_uniform, *N_UNIFORM_RANGE)
+    check_flag("observe_velocity", observe_velocity)
+    check_flag("observe_action", observe_action)
+    check_supports("actuators", actuators)
+    check_supports("sensors", sensors)
+    if system is not None and not isinstance(system, RotorSystem):
+        raise ParameterError("system must be a RotorSystem (dualrotor_gym.fe.assembly."
+                             f"assemble(path)) or None, got {system!r}")
 
 
 def substeps(control_dt: float, dt: float) -> int:
-    """Newmark substeps per control interval; control_dt must be a multiple of dt."""
-    n_sub = round(control_dt / dt)
+    """Newmark substeps per control interval, in [1, :data:`MAX_SUBSTEPS`]; control_dt must
+    be a multiple of dt."""
+    ratio = control_dt / dt
+    if ratio > MAX_SUBSTEPS + 0.5:
+        raise ParameterError(f"control_dt / dt must be in [1, {MAX_SUBSTEPS}] substeps per "
+                             f"control step, got {ratio:.4g} (control_dt = {control_dt:g} s, "
+                             f"dt = {dt:g} s)")
+    n_sub = round(ratio)
     if n_sub < 1 or abs(n_sub * dt - control_dt) > 1e-9 * control_dt:
         raise ParameterError(f"control_dt = {control_dt:g} s must be a multiple of "
-                             f"dt = {dt:g} s")
+                             f"dt = {dt:g} s (1 to {MAX_SUBSTEPS} substeps)")
     return n_sub

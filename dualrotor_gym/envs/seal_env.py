@@ -19,6 +19,7 @@ from dualrotor_gym.envs._info import MUTABLE, copied, sum_terms
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs.params import (
     Value,
+    check_env_args,
     check_settings,
     check_value,
     episode_ranges,
@@ -115,7 +116,7 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     actuator_tau : float
         First-order actuator lag time constant, s (0: none).
     control_dt, dt : float
-        Control interval and Newmark substep, s (control_dt a multiple of dt).
+        Control interval (<= 1) and Newmark substep, s (1 to 1000 substeps per interval).
     model : {"reduced", "full"} ; n_modes : int
         Reduced-order model with ``n_modes`` modes (default 60) or the full FE model.
     sensor_noise : float
@@ -144,6 +145,9 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         matplotlib backend (no display, ``MPLBACKEND=Agg``) ``"human"`` logs a warning
         at construction and draws off-screen (see :mod:`dualrotor_gym.envs.render`).
 
+    Every argument is checked at construction (ParameterError naming it and its range;
+    bounds in :mod:`dualrotor_gym.envs.params`).
+
     Version History
     ---------------
     v0: initial version.
@@ -170,6 +174,9 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                       "divergence_limit": divergence_limit},
             nonneg={"actuator_tau": actuator_tau, "sensor_noise": sensor_noise,
                     "w_nonsync": w_nonsync, "w_total": w_total, "w_effort": w_effort})
+        check_env_args(n_modes=n_modes, seal_n_uniform=seal_n_uniform, system=system,
+                       observe_velocity=observe_velocity, observe_action=observe_action,
+                       actuators=actuators, sensors=sensors)
         n_sub = substeps(control_dt, dt)
         if model not in ("reduced", "full"):
             raise ParameterError(f"model must be 'reduced' or 'full', got {model!r}")

@@ -8,6 +8,7 @@ order, the stability scan of the paper's five observations, the scripts for Figs
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 from pathlib import Path
@@ -22,7 +23,13 @@ STEPS = [
 ]
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    argparse.ArgumentParser(
+        prog="python experiments/paper/run_all.py",
+        description=__doc__.splitlines()[0],
+        epilog="Runs, in order: " + ", ".join(s.name for s in STEPS)
+        + " (about 4 minutes on 2 cores); figures and JSON summaries land in "
+          "experiments/paper/figures/.").parse_args(argv)
     for script in STEPS:
         print(f"\n===== {script.relative_to(HERE.parents[1])}", flush=True)
         subprocess.run([sys.executable, str(script)], check=True)
