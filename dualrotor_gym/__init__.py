@@ -1,8 +1,10 @@
 """dualrotor-gym: an aero-engine dual rotor with an inter-shaft graphite seal.
 
-Physics lives in :mod:`dualrotor_gym.model` (numpy, scipy, numba only); the Gymnasium
-environments in :mod:`dualrotor_gym.envs`. Importing the package registers
-``DualRotorSeal-v0`` and ``DualRotorSealSpeed-v0`` (the registration imports nothing heavy:
+Physics lives in :mod:`dualrotor_gym.fe`, :mod:`~dualrotor_gym.dynamics`,
+:mod:`~dualrotor_gym.analysis` and :mod:`~dualrotor_gym.kernels` (numpy, scipy, numba only);
+the Gymnasium environments in :mod:`dualrotor_gym.envs`. Importing the package registers
+``DualRotorSeal-v1`` (the benchmark task), ``DualRotorSeal-v0`` (kept unchanged for the
+published numbers) and ``DualRotorSealSpeed-v0`` (the registration imports nothing heavy:
 Gymnasium loads the environment module on ``gymnasium.make``).
 """
 
