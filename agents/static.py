@@ -8,13 +8,15 @@ current observation, e.g. PPO's) should at least match: the same information, no
 Design (:func:`design_static_gain`) on the env's own discrete linear model at its nominal
 seal (:func:`agents._design.newmark_model`: the env's Newmark substeps composed, so that
 the integrator's frequency error on the fast modes is in the design; the order tracker,
-the noise and the contact nonlinearity are not modelled): ``K`` minimises
-the spectral radius of the closed loop ``A + g B K C_o`` over the gain factors
-``g in gain_factors`` (default 1 and 2: a gain margin of 2 against the model's errors),
-plus a small ridge ``ridge * |K|^2`` that keeps the gain from amplifying sensor noise, by
-BFGS with the analytic gradient of the dominant eigenvalue's modulus
-(``d|lambda| = Re(conj(lambda)/|lambda| w^H dA v / (w^H v))``), from ``K = 0``. Reported as
-the growth rate ``ln(rho) / control_dt`` (1/s).
+the noise and the contact nonlinearity are not modelled): ``K`` minimises the largest
+growth rate ``ln|lambda| / control_dt`` (1/s) of the closed loops ``A + g B K C_o`` over
+the gain factors ``g in gain_factors`` (default 1 and 2: a gain margin of 2 against the
+model's errors), plus a small ridge ``ridge * |K|^2`` that keeps the gain from amplifying
+sensor noise. The largest growth rate is not smooth (the dominant eigenvalue changes as
+``K`` moves), so L-BFGS-B minimises its soft maximum ``(1/beta) ln sum_i exp(beta
+sigma_i)`` over all eigenvalues, annealed over ``beta`` = 0.5, 2, 8 (1/s)^-1, from
+``K = 0``, with the analytic gradient of each eigenvalue
+(``d lambda = w^H dA v / (w^H v)``). Reported: the closed-loop growth rate at ``g = 1``.
 """
 
 from __future__ import annotations
