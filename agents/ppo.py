@@ -64,13 +64,17 @@ def policy_config(path: str | Path | None, env_id: str | None = None) -> dict[st
     """The ``config.json`` of the policy :func:`policy_dir` names (env id and kwargs of
     its training, hyper-parameters, spaces)."""
     d = policy_dir(path, env_id)
-    f = d / CONFIG_FILE
-    if not f.is_file():
+    if not (d / CONFIG_FILE).is_file():
         raise FileNotFoundError(f"no PPO policy at {d} (no {CONFIG_FILE})")
+    return _read_config(d / CONFIG_FILE)
+
+
+def _read_config(f: Path) -> dict[str, Any]:
+    """A policy's ``config.json`` as a dict; ValueError naming ``f`` if it is not one."""
     try:
         data = json.loads(f.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"cannot read the policy config {f}: {exc}") from None
+        raise ValueError(f"{f} is not a readable JSON file: {exc}") from exc
     if not isinstance(data, dict):
         raise ValueError(f"the policy config {f} is not a JSON object")
     return data
@@ -157,10 +161,7 @@ class PPOAgent(Agent):
         missing = [f for f in (MODEL_FILE, VECNORM_FILE, CONFIG_FILE) if not (d / f).is_file()]
         if missing:
             raise FileNotFoundError(f"PPO policy directory {d} lacks {', '.join(missing)}")
-        try:
-            config = json.loads((d / CONFIG_FILE).read_text())
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{d / CONFIG_FILE} is not a readable JSON file: {exc}") from exc
+        config = _read_config(d / CONFIG_FILE)
         if env is not None:
             cls._check_spaces(config, env, d)
         try:

@@ -31,7 +31,7 @@ import scipy.linalg as sla
 import scipy.optimize as so
 from numpy.typing import NDArray
 
-from agents._design import newmark_model, nominal_seal, seal_env
+from agents._design import growth_rate, newmark_model, nominal_seal, seal_env
 from agents.base import Agent, Array
 from dualrotor_gym.errors import ParameterError
 
@@ -41,11 +41,6 @@ def _spectrum(A: Array) -> tuple[NDArray[np.complex128], NDArray[np.complex128],
     """Eigenvalues of ``A`` with their right and left eigenvectors (columns)."""
     lam, vl, vr = sla.eig(A, left=True, right=True)
     return lam, vr, vl
-
-
-def growth_rate(A: Array, dt: float) -> float:
-    """Largest ``ln|lambda| / dt`` of the discrete ``A`` (1/s)."""
-    return float(np.log(np.max(np.abs(np.linalg.eigvals(A)))) / dt)
 
 
 def closed_loop_parts(env: Any) -> tuple[Array, Array, Array]:

@@ -10,14 +10,13 @@ import pytest
 
 import dualrotor_gym  # noqa: F401  (registers the environments)
 from agents import make_agent
-from agents._design import newmark_model
+from agents._design import growth_rate, newmark_model
 from agents.static import (
     SHIPPED_GAINS,
     StaticGainAgent,
     closed_loop_parts,
     design_key,
     design_static_gain,
-    growth_rate,
 )
 
 SMALL = {"n_modes": 8, "sensor_noise": 0.0, "unbalance_scale": 0.0, "perturbation": 1e-8}

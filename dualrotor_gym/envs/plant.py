@@ -193,14 +193,17 @@ class SealPlant:
             m = seal_modes(self.system, self.w[0], self.w[1], self.params, n_modes=40)
             sigma, i = growth_rate(m)
             return sigma, float(m.frequency_hz[i])
+        lam = np.linalg.eigvals(self._linear_state_matrix())
+        i = int(np.argmax(lam.real))
+        return float(lam[i].real), float(abs(lam[i].imag) / (2 * np.pi))
+
+    def _linear_state_matrix(self) -> Array:
+        """``A`` of ``x' = A x``, ``x = [q, q']``, of :meth:`linear_seal_model` (1/s)."""
         lin = self.linear_seal_model()
         n = lin.M.shape[0]
         Minv = np.linalg.inv(lin.M)
-        A = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-Minv @ lin.K, -Minv @ lin.damping(*self.w)]])
-        lam = np.linalg.eigvals(A)
-        i = int(np.argmax(lam.real))
-        return float(lam[i].real), float(abs(lam[i].imag) / (2 * np.pi))
+        return np.block([[np.zeros((n, n)), np.eye(n)],
+                         [-Minv @ lin.K, -Minv @ lin.damping(*self.w)]])
 
     def least_stable_mode(self) -> tuple[complex, NDArray[np.complex128]]:
         """The eigenvalue ``lambda`` (1/s) of largest real part of the seal-linearised model
@@ -211,11 +214,8 @@ class SealPlant:
                     self._cached(("mode", self.params, self.w), self._least_stable_mode))
 
     def _least_stable_mode(self) -> tuple[complex, NDArray[np.complex128]]:
-        lin = self.linear_seal_model()
-        n = lin.M.shape[0]
-        Minv = np.linalg.inv(lin.M)
-        A = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-Minv @ lin.K, -Minv @ lin.damping(*self.w)]])
+        A = self._linear_state_matrix()
+        n = A.shape[0] // 2
         lam, vec = np.linalg.eig(A)
         i = int(np.argmax(lam.real))
         if lam[i].imag < 0:  # the conjugate pair's positive-frequency member

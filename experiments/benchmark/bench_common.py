@@ -30,8 +30,6 @@ FIGURE_AGENTS = {"DualRotorSeal-v1": ("zero", "static", "lqg", "ppo"),
                  "DualRotorSeal-v0": ("zero", "lqg", "ppo")}
 FALLBACK_ENV_KWARGS: dict[str, Any] = {"DualRotorSeal-v0": {"observe_velocity": True},
                                        "DualRotorSeal-v1": {}}
-#: env kwargs that set the episode distribution: the cases set those
-EPISODE_KEYS = frozenset({"split", "k_s", "mu", "N0", "unbalance_scale", "perturbation"})
 
 
 def check_env(env_id: str) -> str:
@@ -49,9 +47,10 @@ def out_dir(env_id: str) -> Path:
 def default_env_kwargs(env_id: str) -> tuple[dict[str, Any], str]:
     """The env kwargs every agent of ``env_id``'s benchmark sees, and where they came from:
     the shipped PPO policy's training env kwargs without those that set the episode
-    distribution (:data:`EPISODE_KEYS`), i.e. the observation it was trained on; else
-    :data:`FALLBACK_ENV_KWARGS`."""
+    distribution (:data:`agents.evaluate.EPISODE_KWARGS`: the cases set those), i.e. the
+    observation it was trained on; else :data:`FALLBACK_ENV_KWARGS`."""
     try:
+        from agents.evaluate import EPISODE_KWARGS
         from agents.ppo import CONFIG_FILE, SHIPPED_POLICIES
     except ImportError as exc:
         return dict(FALLBACK_ENV_KWARGS[env_id]), f"fallback (agents.ppo: {exc})"
@@ -60,6 +59,6 @@ def default_env_kwargs(env_id: str) -> tuple[dict[str, Any], str]:
     if not cfg.is_file():
         return dict(FALLBACK_ENV_KWARGS[env_id]), f"fallback (no {cfg.name} in {policy.name})"
     trained = dict(json.loads(cfg.read_text()).get("env_kwargs", {}))
-    kw = {k: v for k, v in trained.items() if k not in EPISODE_KEYS}
+    kw = {k: v for k, v in trained.items() if k not in EPISODE_KWARGS}
     return kw, (f"the shipped PPO policy's ({policy.name}/{CONFIG_FILE}) without its "
                 f"episode distribution {sorted(set(trained) - set(kw))}")
