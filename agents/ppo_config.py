@@ -14,8 +14,9 @@ import numpy as np
 
 #: the env a run trains on unless told otherwise
 DEFAULT_ENV_ID = "DualRotorSeal-v1"
-#: DualRotorSeal-v1's training env kwargs: the env's own defaults (the default case)
-DEFAULT_ENV_KWARGS: dict[str, Any] = {}
+#: DualRotorSeal-v1's training env kwargs: the train split (stable and unstable seals; the
+#: policies trained on the default case alone destabilised stable train-split seals)
+DEFAULT_ENV_KWARGS: dict[str, Any] = {"split": "train"}
 #: DualRotorSeal-v0's training env kwargs (see the module notes and agents/ppo.py)
 V0_ENV_KWARGS: dict[str, Any] = {"k_s": [2e7, 5e7], "mu": [0.2, 0.35],
                                  "perturbation": [1e-7, 1e-6], "observe_velocity": True}
@@ -26,14 +27,14 @@ TUNED: dict[str, dict[str, Any]] = {
     "DualRotorSeal-v1": {"env_kwargs": DEFAULT_ENV_KWARGS, "action_scale": 1.0,
                          "learning_rate": 1e-3, "n_steps": 256, "batch_size": 1024,
                          "n_epochs": 10, "gamma": 0.995, "gae_lambda": 0.95,
-                         "log_std_init": -4.5, "norm_obs": False,
-                         "total_timesteps": 500_000},
+                         "log_std_init": -4.5, "norm_obs": False, "net_arch": (),
+                         "use_sde": True, "total_timesteps": 500_000},
     "DualRotorSeal-v0": {"env_kwargs": V0_ENV_KWARGS, "action_scale": 0.1,
                          "learning_rate": 1e-4, "lr_schedule": "constant",
                          "n_steps": 512, "batch_size": 1024,
                          "n_epochs": 5, "gamma": 0.998, "gae_lambda": 0.99,
-                         "log_std_init": -3.5, "norm_obs": True,
-                         "total_timesteps": 1_000_000},
+                         "log_std_init": -3.5, "norm_obs": True, "net_arch": (64, 64),
+                         "use_sde": False, "total_timesteps": 1_000_000},
 }
 
 
@@ -49,7 +50,7 @@ class PPOConfig:
         (:meth:`tuned` gives another env's).
     env_kwargs : dict
         Keyword arguments of the env (JSON-serialisable), default
-        :data:`DEFAULT_ENV_KWARGS` (v1: {}, the default case; see the module notes).
+        :data:`DEFAULT_ENV_KWARGS` (v1: ``{"split": "train"}``; see docs/v1.md).
     total_timesteps : int
         Env steps to train for (over all envs), >= 1 (default 500,000; v0: 1,000,000).
     seed : int
@@ -87,8 +88,10 @@ class PPOConfig:
         Initial log std of the Gaussian policy in policy action units (default -4.5: std
         0.011, i.e. 2.2 N at v1's scale; v0: -3.5 with scale 0.1, 0.6 N).
     net_arch : tuple of int
-        Hidden layer sizes of the actor (default (64, 64), tanh; ``()``: a linear policy,
-        a static output-feedback gain).
+        Hidden layer sizes of the actor (default ``()``: a linear policy, a static
+        output-feedback gain on the observation; ``(64, 64)``: an MLP, tanh; v0: (64, 64)).
+        With ``use_sde`` and ``()`` the exploration noise is the observation times a
+        random gain.
     vf_arch : tuple of int
         Hidden layer sizes of the critic, a separate net (default (64, 64)).
     norm_obs : bool
@@ -106,6 +109,15 @@ class PPOConfig:
         ``torch.set_num_threads`` (default 1), >= 1.
     device : str
         Torch device (default ``"cpu"``).
+    use_sde : bool
+        Generalised state-dependent exploration (SB3's gSDE, Raffin et al. 2022; default
+        True; v0: False): the exploration noise is the policy's last latent features times a random
+        matrix of std ``exp(log_std_init)``, resampled every ``sde_sample_freq`` steps, so
+        it shrinks with the residual the policy observes instead of forcing the rotor at a
+        fixed level.
+    sde_sample_freq : int
+        Steps between new gSDE noise matrices (-1, the default: once per rollout), >= -1,
+        != 0.
     init_from : str or None
         A policy directory (``model.zip``) whose actor-critic parameters start this run (a
         warm start: the policy's state dict; same spaces and layer sizes; both without
@@ -133,7 +145,7 @@ class PPOConfig:
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     log_std_init: float = -4.5
-    net_arch: tuple[int, ...] = (64, 64)
+    net_arch: tuple[int, ...] = ()
     vf_arch: tuple[int, ...] = (64, 64)
     norm_reward: bool = True
     norm_obs: bool = False
@@ -141,6 +153,8 @@ class PPOConfig:
     checkpoint_every: int = 100_000
     torch_threads: int = 1
     device: str = "cpu"
+    use_sde: bool = True
+    sde_sample_freq: int = -1
     init_from: str | None = None
 
     def __post_init__(self) -> None:
@@ -170,6 +184,12 @@ class PPOConfig:
             if any(isinstance(n, bool) or int(n) != n or n < 1 for n in arch):
                 raise ValueError(f"{name} must be positive integer layer sizes, got {arch!r}")
             object.__setattr__(self, name, tuple(int(n) for n in arch))
+        if not isinstance(self.use_sde, bool):
+            raise ValueError(f"use_sde must be true or false, got {self.use_sde!r}")
+        if (isinstance(self.sde_sample_freq, bool) or not isinstance(self.sde_sample_freq, int)
+                or self.sde_sample_freq < -1 or self.sde_sample_freq == 0):
+            raise ValueError(f"sde_sample_freq must be -1 (once per rollout) or an integer "
+                             f">= 1, got {self.sde_sample_freq!r}")
         if self.lr_schedule not in ("linear", "constant"):
             raise ValueError(f"lr_schedule must be 'linear' or 'constant', got "
                              f"{self.lr_schedule!r}")
@@ -203,10 +223,11 @@ class PPOConfig:
     def from_json(cls, data: dict[str, Any]) -> PPOConfig:
         """The config of a ``config.json`` dict (extra keys such as ``"result"`` ignored;
         layer-size lists become tuples in :meth:`__post_init__`; a config without
-        ``lr_schedule`` or ``norm_obs`` predates the option: it trained at a constant step,
-        with running observation normalisation)."""
+        ``lr_schedule``, ``norm_obs`` or ``use_sde`` predates the option: it trained at a
+        constant step, with running observation normalisation, without gSDE)."""
         names = {f.name for f in dataclasses.fields(cls)}
         kw = {k: v for k, v in data.items() if k in names}
         kw.setdefault("lr_schedule", "constant")  # configs from before the options
         kw.setdefault("norm_obs", True)
+        kw.setdefault("use_sde", False)
         return cls(**kw)

@@ -26,17 +26,22 @@ GymnasiumVecEnvAdapter` -> ``VecMonitor`` (raw episode returns) -> :class:`Actio
 the running std of the discounted return when ``norm_reward``, the default).
 
 Tuned defaults (:data:`TUNED`). ``DualRotorSeal-v1`` (the default env; the study behind
-them is in ``docs/v1.md``): the env's default case (k_s 5e7 N/m, mu 0.3: unstable,
-+4 1/s), 500k env steps, ``action_scale`` 1 with ``log_std_init`` -4.5 (exploration std
-0.011, 2.2 N: the static reference needs ~1 N RMS, and larger noise forcing drowns the
-self-excited mode it is scored on), Adam step 1e-3 decaying linearly to 0 (3e-4 reached the
-needed gains too slowly, a constant 1e-3 learnt and then unlearnt, 3e-3 diverged into
-rubbing policies), no running observation normalisation (the env's residuals are O(1)
-already; running statistics drift as the rotor quietens), rewards normalised, 16 envs x 256
-steps per update, 10 epochs, gamma 0.995 (horizon ~0.1 s, six periods of the 59 Hz mode),
-GAE lambda 0.95. ``DualRotorSeal-v0``: the defaults before v1 (train-split friction, k_s up
-to the unstable case, perturbations 1e-7 .. 1e-6 m, velocities observed, ``action_scale``
-0.1, ...); the shipped v0 policy's ``config.json`` holds its own.
+them is in ``docs/v1.md``): episodes from the train split (k_s 1e7-6e7 N/m, mu 0.15-0.36:
+stable and unstable seals; policies trained on the default case alone made stable seals
+unstable), 500k env steps, a *linear* policy (``net_arch`` ``()``: the memoryless output
+feedback the static reference shows suffices) with gSDE exploration (``use_sde``: the noise
+is the observed residual times a random gain, so it shrinks as the residual does; a
+fixed-std Gaussian's 2.2 N forcing held the residual at a floor where stabilising further
+earned nothing, and every policy trained so ended with a growing residual),
+``action_scale`` 1 with ``log_std_init`` -4.5, Adam step 1e-3 decaying linearly to 0 (3e-4
+reached the needed gains too slowly, a constant 1e-3 learnt and then unlearnt, 3e-3
+diverged into rubbing policies), no running observation normalisation (the env's residuals
+are O(1) already; running statistics drift as the rotor quietens), rewards normalised, 16
+envs x 256 steps per update, 10 epochs, gamma 0.995 (horizon ~0.1 s, six periods of the 59
+Hz mode), GAE lambda 0.95. ``DualRotorSeal-v0``: the defaults before v1 (train-split
+friction, k_s up to the unstable case, perturbations 1e-7 .. 1e-6 m, velocities observed,
+``action_scale`` 0.1, an MLP (64, 64) without gSDE, ...); the shipped v0 policy's
+``config.json`` holds its own.
 
 Seeds: ``seed`` seeds SB3 (Python, NumPy, torch, the action space) and the envs (env ``i``
 gets ``seed + i`` at the first reset). On CPU with one torch thread two runs with the same
@@ -220,7 +225,8 @@ def _model(cfg: PPOConfig, venv: VecEnv, ckpt: Path | None, tb: str | None, verb
                 batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
                 gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
                 ent_coef=cfg.ent_coef, vf_coef=cfg.vf_coef,
-                max_grad_norm=cfg.max_grad_norm, seed=cfg.seed, device=cfg.device,
+                max_grad_norm=cfg.max_grad_norm, use_sde=cfg.use_sde,
+                sde_sample_freq=cfg.sde_sample_freq, seed=cfg.seed, device=cfg.device,
                 tensorboard_log=tb, verbose=verbose,
                 policy_kwargs={"net_arch": {"pi": list(cfg.net_arch),
                                             "vf": list(cfg.vf_arch)},

@@ -151,6 +151,11 @@ def test_config_rejects_bad_values() -> None:
         PPOConfig(n_envs=0)
     with pytest.raises(ValueError, match="action_scale must be in"):
         PPOConfig(action_scale=0.0)
+    with pytest.raises(ValueError, match="use_sde must be true or false"):
+        PPOConfig(use_sde=1)  # type: ignore[arg-type]
+    for bad in (0, -2, 1.5):
+        with pytest.raises(ValueError, match=r"sde_sample_freq must be -1 \(once per rollout\)"):
+            PPOConfig(sde_sample_freq=bad)  # type: ignore[arg-type]
 
 
 def test_tensorboard_missing_is_a_clear_error(tmp_path: Path) -> None:
@@ -228,8 +233,10 @@ def test_v1_conflicting_env_kwarg_is_a_clear_error(v1_run: Path) -> None:
 
 def test_tuned_defaults_per_env() -> None:
     v1, v0 = PPOConfig.tuned("DualRotorSeal-v1"), PPOConfig.tuned("DualRotorSeal-v0")
-    assert v1 == PPOConfig() and v1.env_kwargs == {} and v1.total_timesteps == 500_000
+    assert v1 == PPOConfig() and v1.env_kwargs == {"split": "train"}
+    assert v1.total_timesteps == 500_000 and v1.net_arch == () and v1.use_sde is True
     assert v0.env_kwargs["observe_velocity"] is True and v0.lr_schedule == "constant"
+    assert v0.net_arch == (64, 64) and v0.use_sde is False
     assert PPOConfig.tuned("DualRotorSeal-v1", seed=4).seed == 4
     with pytest.raises(ValueError, match="lr_schedule"):
         PPOConfig(lr_schedule="cosine")
@@ -239,7 +246,7 @@ def test_old_configs_read_with_their_own_settings() -> None:
     from agents.ppo import SHIPPED_POLICIES
     cfg = json.loads((SHIPPED_POLICIES["DualRotorSeal-v0"] / CONFIG_FILE).read_text())
     old = PPOConfig.from_json(cfg)  # written before lr_schedule and norm_obs existed
-    assert old.lr_schedule == "constant" and old.norm_obs is True
+    assert old.lr_schedule == "constant" and old.norm_obs is True and old.use_sde is False
     assert old.learning_rate == 1e-4 and old.env_id == "DualRotorSeal-v0"
 
 
