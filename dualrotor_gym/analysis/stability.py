@@ -18,10 +18,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dualrotor_gym.analysis.modal import ModalResult, modal_analysis
-from dualrotor_gym.dynamics.seal import SealParams, seal_linearisation
+from dualrotor_gym.dynamics.seal_linear import seal_linearisation
+from dualrotor_gym.dynamics.seal_params import SealParams
 from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.fe.assembly import RotorSystem
 from dualrotor_gym.parallel import SERIAL, Backend, map_tasks
+
+# SealParams and seal_linearisation come from their numba-free modules, not from
+# dynamics.seal, which loads the seal kernels: ~1 s of numba import in this process and in
+# every sweep worker, for nothing a linear analysis uses
 
 Array = NDArray[np.float64]
 SCANNABLE = ("k_s", "N0", "mu", "r_s")  # numeric SealParams fields a map can vary

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from dualrotor_gym.analysis.campbell import CampbellResult, campbell, mode_labels
 from dualrotor_gym.analysis.modal import modal_analysis, rpm_to_rad_s
 from dualrotor_gym.cli._common import (
     FIGURE_SUFFIXES,
@@ -26,9 +25,14 @@ from dualrotor_gym.errors import ParameterError
 from dualrotor_gym.fe.assembly import RotorSystem
 from dualrotor_gym.parallel import SERIAL, Backend, add_backend_options, backend_from_args
 
+if TYPE_CHECKING:  # campbell loads scipy.optimize and scipy.sparse (~0.5 s): only when run
+    from dualrotor_gym.analysis.campbell import CampbellResult
+
 
 def _run_campbell(system: RotorSystem, lp_rpm_max: float | None, n_speeds: int, n_modes: int,
                   progress: bool, backend: Backend = SERIAL) -> CampbellResult:
+    from dualrotor_gym.analysis.campbell import campbell
+
     top = lp_rpm_max if lp_rpm_max is not None else 1.2 * (system.spec.lp_rpm or 10000.0)
     if top <= 0:
         raise ParameterError(f"--lp-rpm-max must be > 0, got {top}")
@@ -92,6 +96,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     # when (n_speeds - 1) is a multiple of 6; labels come from branches tracked from rest
     c = _run_campbell(system, None, args.n_speeds, max(args.n_modes, 14),
                        progress=show_progress(args))
+    from dualrotor_gym.analysis.campbell import mode_labels
+
     labels = mode_labels(m, c)
     print()
     print(m.summary(labels))
