@@ -135,6 +135,57 @@ def closed_loop(dm: DesignModel, gain: float, channels: NDArray[np.intp]) -> Arr
     return np.block([[A - BS @ C, BS], [C, np.zeros((C.shape[0],) * 2)]])
 
 
+def _keeps_margin(dm: DesignModel, channels: NDArray[np.intp], dt: float, gain: float,
+                  gain_margin: float, open_loop: float) -> bool:
+    """Whether the loop at ``gain_margin * gain`` grows no faster than the open loop."""
+    return growth_rate(closed_loop(dm, gain_margin * gain, channels), dt) <= open_loop + 1e-9
+
+
+def gain_sweep(dm: DesignModel, channels: NDArray[np.intp], dt: float, gains: Array,
+               gain_margin: float = 2.0) -> tuple[Array, NDArray[np.bool_]]:
+    """Closed-loop growth rates (1/s) of the design model ``dm`` with the damper at each
+    of ``gains`` (N s/m), and whether each keeps the gain margin (:func:`tune_gain`)."""
+    open_loop = growth_rate(closed_loop(dm, 0.0, channels), dt)
+    rates = np.array([growth_rate(closed_loop(dm, c, channels), dt) for c in gains])
+    margin_ok = np.array([_keeps_margin(dm, channels, dt, c, gain_margin, open_loop)
+                          for c in gains])
+    return rates, margin_ok
+
+
+def margin_gain(dm: DesignModel, channels: NDArray[np.intp], dt: float,
+                gains: Array | None = None, gain_margin: float = 2.0, iters: int = 10
+                ) -> tuple[float, float]:
+    """The least-growth gain (N s/m) that keeps the gain margin, and its growth rate (1/s).
+
+    The pick of :func:`tune_gain` on the grid ``gains`` (default: its 81 log-spaced from
+    1e2 to 1e6) without its saturation cap, refined, when the margin binds (the pick is
+    the last grid gain with the margin and the rate still falls there), by ``iters``
+    bisections in log c of the margin's edge between it and the next grid gain (the
+    margin is taken to hold below its edge and fail above it, as on the sweep). The
+    design rule of the gain-scheduled damper
+    (:class:`agents.scheduled.ScheduledVelocityAgent`) at each of its speeds.
+    """
+    gains = np.logspace(2, 6, 81) if gains is None else np.asarray(gains, dtype=float)
+    rates, ok = gain_sweep(dm, channels, dt, gains, gain_margin)
+    if not ok.any():
+        return 0.0, growth_rate(closed_loop(dm, 0.0, channels), dt)
+    i = int(np.flatnonzero(ok)[np.argmin(rates[ok])])
+    best, rate = float(gains[i]), float(rates[i])
+    if i + 1 < gains.size and not ok[i + 1] and (i == 0 or rates[i] < rates[i - 1]):
+        open_loop = growth_rate(closed_loop(dm, 0.0, channels), dt)
+        lo, hi = float(np.log(gains[i])), float(np.log(gains[i + 1]))
+        for _ in range(int(iters)):
+            mid = 0.5 * (lo + hi)
+            if _keeps_margin(dm, channels, dt, float(np.exp(mid)), gain_margin, open_loop):
+                lo = mid
+            else:
+                hi = mid
+        r_lo = growth_rate(closed_loop(dm, float(np.exp(lo)), channels), dt)
+        if r_lo <= rate:
+            best, rate = float(np.exp(lo)), r_lo
+    return best, rate
+
+
 def tune_gain(env: Any | None = None, gains: Array | None = None, gain_margin: float = 2.0
               ) -> tuple[float, Array, Array, float]:
     """Sweep the damping ``c`` (N s/m) by the closed-loop growth rate (1/s).
@@ -175,13 +226,9 @@ def tune_gain(env: Any | None = None, gains: Array | None = None, gain_margin: f
         raise ParameterError(f"gain_margin must be finite and >= 1, got {gain_margin!r}")
     u = seal_env(env)
     gains = np.logspace(2, 6, 81) if gains is None else np.asarray(gains, dtype=float)
-    dm = design_model(u)
     ch = collocation(u)
+    rates, margin_ok = gain_sweep(design_model(u), ch, u.control_dt, gains, gain_margin)
     dt = u.control_dt
-    rates = np.array([growth_rate(closed_loop(dm, c, ch), dt) for c in gains])
-    open_loop = growth_rate(closed_loop(dm, 0.0, ch), dt)
-    margin_ok = np.array([growth_rate(closed_loop(dm, gain_margin * c, ch), dt)
-                          <= open_loop + 1e-9 for c in gains])
     obs, _ = u.reset(seed=0)
     ys = [obs[:2 * len(u.sensors)] * u.displacement_scale]
     for _ in range(round(0.1 / dt)):

@@ -93,3 +93,87 @@ def test_harmonic_rotation_is_a_rotation(sched: tuple[gym.Env, object]) -> None:
     ang = np.arctan2(out[:, 1], out[:, 0]) - np.arctan2(d[:, 1], d[:, 0])
     np.testing.assert_allclose(np.mod(ang - w[:, 0] * agent.dt + np.pi, 2 * np.pi) - np.pi,
                                0.0, atol=1e-12)
+
+
+def _run_short(env: gym.Env, agent: object, steps: int = STEPS) -> tuple[np.ndarray, dict]:
+    """A short episode of ``agent`` (seed 0): its actions and the last info."""
+    obs, _ = env.reset(seed=0)
+    state = agent.initial_state(1)
+    acts = []
+    for i in range(steps):
+        a, state = agent.predict(obs[None, :], state=state, episode_start=np.array([i == 0]))
+        assert a.shape == (1, env.action_space.shape[0]) and np.all(np.abs(a) <= 1.0)
+        acts.append(a[0])
+        obs, _, _, _, info = env.step(a[0])
+    return np.array(acts), info
+
+
+@pytest.fixture(scope="module")
+def sched_env() -> gym.Env:
+    return gym.make("DualRotorSealSpeed-v1", control_forces=True, max_episode_steps=STEPS)
+
+
+def test_scheduled_velocity_interpolates_the_margin_gain(sched_env: gym.Env) -> None:
+    from agents._design import design_model
+    from agents.velocity import VelocityFeedbackAgent, collocation, margin_gain
+
+    agent = make_agent("velocity_sched", sched_env, n_points=2, n_modes=20)
+    ch = collocation(agent.views[-1])
+    # each design speed's damping is the margin rule on its own (20-mode) design model
+    dm = design_model(agent.views[-1], 20)
+    assert agent.gains[-1] == margin_gain(dm, ch, agent.dt)[0]
+    # linear in the LP speed between the design speeds, held beyond them
+    mid = 0.5 * (agent.grid[0] + agent.grid[1])
+    assert agent.gain(np.array([mid]))[0] == pytest.approx(agent.gains.mean(), rel=1e-12)
+    assert agent.gain(np.array([0.0, 1e4])).tolist() == [agent.gains[0], agent.gains[-1]]
+    acts, info = _run_short(sched_env, agent)
+    assert info["status"] == "ok" and np.any(acts[1:, 2:] != 0.0)
+    # the forces are the plain damper's at the damping interpolated at the speeds now
+    obs, _ = sched_env.reset(seed=0)
+    for _ in range(3):
+        obs = sched_env.step(agent.predict(obs)[0])[0]
+    u = sched_env.unwrapped
+    w, _ = agent.ramp.speeds(obs[None, :].astype(np.float64))
+    plain = VelocityFeedbackAgent.for_env(agent.views[0], gain=float(agent.gain(w[:, 0])[0]))
+    prev = (np.full((1, 4), 1e-7), np.ones(1, dtype=bool))  # a previous displacement, m
+    want, _ = plain.predict(obs[None, :], state=prev)
+    got, _ = agent.predict(obs[None, :], state=prev)
+    assert np.any(want != 0.0)
+    # float32 actions of the same float64 product, c (v / F) vs (c v) / F: round-off
+    np.testing.assert_allclose(got[0, u.n_speed:], want[0], rtol=1e-6)
+
+
+def test_margin_gain_keeps_the_margin_and_beats_the_grid(sched_env: gym.Env) -> None:
+    from agents._design import design_model, growth_rate
+    from agents.scheduled import design_view
+    from agents.velocity import closed_loop, collocation, gain_sweep, margin_gain
+
+    view = design_view(sched_env.unwrapped, 400.0, 1.3 * 400.0)  # rad/s
+    dm, ch, dt = design_model(view, 20), collocation(view), sched_env.unwrapped.control_dt
+    gains = np.logspace(2, 6, 81)
+    rates, ok = gain_sweep(dm, ch, dt, gains)
+    c, rate = margin_gain(dm, ch, dt)
+    open_loop = growth_rate(closed_loop(dm, 0.0, ch), dt)
+    assert growth_rate(closed_loop(dm, 2.0 * c, ch), dt) <= open_loop + 1e-9
+    assert rate == growth_rate(closed_loop(dm, c, ch), dt)
+    assert rate <= rates[ok].min()  # the refinement never loses to the grid's pick
+
+
+def test_scheduled_lqr_interpolates_its_gain(sched_env: gym.Env) -> None:
+    from agents._design import dlqr
+    from agents.lqr import lqr_weights
+
+    agent = make_agent("lqr_sched", sched_env, n_points=2, n_modes=20)
+    d = agent.designs[-1]
+    np.testing.assert_array_equal(agent.K[-1], dlqr(d.A, d.B, *lqr_weights(d))[0])
+    mid = 0.5 * (agent.grid[0] + agent.grid[1])
+    np.testing.assert_allclose(agent.gain(mid), 0.5 * (agent.K[0] + agent.K[1]), rtol=1e-12,
+                               atol=1e-12 * np.abs(agent.K).max())
+    np.testing.assert_array_equal(agent.gain(0.0), agent.K[0])
+    acts, info = _run_short(sched_env, agent)
+    assert info["status"] == "ok" and np.any(acts[:, 2:] != 0.0)
+    # the speeds follow the ramp: full LP rate all along (see the first test)
+    assert np.all(acts[:, 0] == 1.0)
+    obs = np.zeros((2, sched_env.observation_space.shape[0]))
+    with pytest.raises(ValueError, match="batch size must be 1"):
+        agent.predict(obs)
