@@ -31,6 +31,11 @@ Protocol (docs/evaluation.md)
   force over steps and channels, ``info["actuator_force_n"]``, N); ``growth_rate`` (1/s,
   :func:`growth_rate`); ``failure`` (terminated by rub or divergence). A failed episode
   keeps its metrics up to its end (non-finite rows of a diverged step are dropped).
+  ``DualRotorSealSpeed-v1`` (the run-up task) reports the run-up's metrics instead
+  (:mod:`agents.speed_metrics`: ``return``, ``time_to_target_s``, ``overshoot``,
+  ``unstable_time_s``, ``crossing_peak_m``, ``crossing_rms_m``, ``nonsync_rms_m``,
+  ``effort``; :func:`metric_names`), with the same statistics and layout; ``units``
+  names each metric's unit.
 * Aggregates (:func:`aggregate`): mean, sample std (``ddof=1``), interquartile mean
   (``scipy.stats.trim_mean(x, 0.25)``, rliable's IQM), and a 95% percentile bootstrap
   confidence interval of the mean (2000 resamples, seeded by ``seed``); metrics that are not
@@ -61,12 +66,21 @@ from agents.metrics import (
     growth_rate,
     rollout,
 )
+from agents.speed_metrics import (
+    SPEED_INFO_KEYS,
+    SPEED_METRICS,
+    SPEED_RESET_KEYS,
+    SPEED_UNITS,
+    is_speed_task,
+    speed_metrics,
+    speed_trace,
+)
 from dualrotor_gym.parallel import SERIAL, Backend, map_tasks
 
 __all__ = ["EPISODE_KWARGS", "GROWTH_MIN_WINDOWS", "GROWTH_WINDOW_S", "METRICS",
            "METRIC_UNITS", "N_BOOT", "PROTOCOL", "EpisodeTrace", "aggregate", "bootstrap_ci",
            "episode_metrics", "episode_seeds", "evaluate", "format_table", "growth_rate",
-           "policy_env_kwargs", "rollout"]
+           "metric_names", "policy_env_kwargs", "rollout"]
 
 PROTOCOL = "dualrotor-eval-v1"
 
@@ -199,10 +213,10 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
     Parameters
     ----------
     env_id : str
-        A registered environment (``"DualRotorSeal-v0"``, ``"DualRotorSealSpeed-v0"``).
+        A registered environment (``"DualRotorSeal-v0"``, ``"DualRotorSealSpeed-v1"``...).
     agent_spec : str
-        ``"zero"``, ``"velocity"``, ``"lqr"``, ``"lqg"``, ``"ppo"`` or ``"ppo:PATH"``
-        (:func:`agents.make_agent`).
+        ``"zero"``, ``"velocity"``, ``"lqr"``, ``"lqg"``, ``"ppo"`` or ``"ppo:PATH"``;
+        the speed task's ``"ramp"``, ``"planner"``, ``"*_sched"`` (:func:`agents.make_agent`).
     episodes : int
         Number of episodes, >= 1.
     seed : int
@@ -250,23 +264,24 @@ def evaluate(env_id: str, agent_spec: str, episodes: int, seed: int = 0,
         with threadpool_limits(1):
             agent = make_agent(agent_spec, env, **setup.agent_kwargs)
         agent_name = getattr(agent, "name", type(agent).__name__)
+        names, units = metric_names(env)
         _EPISODE_WORKER = (setup, env, agent)  # the serial path reuses them
         records = map_tasks(_episode, seeds, backend=backend, shared=setup,
                             progress=progress, desc=f"evaluate {agent_spec}", unit="ep")
     finally:
         _EPISODE_WORKER = None
         env.close()
-    per, extra = _collect(records)
+    per, extra = _collect(records, names)
     per["failure"] = [bool(f) for f in per["failure"]]
     doc = {"env": env_id, "agent": agent_spec, "episodes": int(episodes),
-           "metrics": {k: aggregate(per[k], seed=seed) for k in METRICS},
+           "metrics": {k: aggregate(per[k], seed=seed) for k in names},
            "failure_rate": float(np.mean(per["failure"])),
            "seed": int(seed), "split": kw.get("split"), "env_kwargs": kw,
            "max_episode_steps": limit, "deterministic": True,
            "agent_name": agent_name,
            "episode_seeds": seeds, "protocol": PROTOCOL,
            "version": dualrotor_gym.__version__,
-           "units": dict(METRIC_UNITS),
+           "units": units,
            "per_episode": {**per, **extra}}
     out: dict[str, Any] = _jsonable(doc)
     return out
@@ -300,17 +315,30 @@ def _episode(setup: _Setup, seed: int) -> dict[str, Any]:
         _EPISODE_WORKER = (setup, env, make_agent(setup.agent_spec, env,
                                                   **setup.agent_kwargs))
     _, env, agent = _EPISODE_WORKER
-    tr = rollout(env, agent, seed, deterministic=True)
-    return {**episode_metrics(tr), "status": tr.status, "steps": int(tr.t.size),
+    if is_speed_task(env):
+        tr = rollout(env, agent, seed, True, SPEED_INFO_KEYS, SPEED_RESET_KEYS)
+        metrics = speed_metrics(speed_trace(tr))
+    else:
+        tr = rollout(env, agent, seed, deterministic=True)
+        metrics = episode_metrics(tr)
+    return {**metrics, "status": tr.status, "steps": int(tr.t.size),
             "seal": tr.episode_info.get("seal"),
             "linear_growth_rate": tr.episode_info.get("growth_rate")}
 
 
-def _collect(records: list[dict[str, Any]]
+def metric_names(env: Any) -> tuple[tuple[str, ...], dict[str, str]]:
+    """The metrics :func:`evaluate` reports for ``env`` and their units: the run-up's
+    (:mod:`agents.speed_metrics`) for ``DualRotorSealSpeed-v1``, else :data:`METRICS`."""
+    if is_speed_task(env):
+        return tuple(m for m in SPEED_METRICS if m != "failure"), dict(SPEED_UNITS)
+    return METRICS, dict(METRIC_UNITS)
+
+
+def _collect(records: list[dict[str, Any]], names: tuple[str, ...]
              ) -> tuple[dict[str, list[Any]], dict[str, list[Any]]]:
-    """The episodes' records as lists: the metrics (and ``failure``), and the status,
-    length, true seal and linear growth rate of each episode."""
-    per = {k: [r[k] for r in records] for k in (*METRICS, "failure")}
+    """The episodes' records as lists: the metrics ``names`` (and ``failure``), and the
+    status, length, true seal and linear growth rate of each episode."""
+    per = {k: [r[k] for r in records] for k in (*names, "failure")}
     extra = {k: [r[k] for r in records]
              for k in ("status", "steps", "seal", "linear_growth_rate")}
     return per, extra
@@ -326,10 +354,9 @@ def format_table(result: Mapping[str, Any]) -> str:
             f"{result['episodes']} episodes, seed {result['seed']}")
     lines = [head, f"{'metric':<16}{'unit':>5}{'mean':>12}{'std':>12}{'IQM':>12}"
              f"{'95% CI of mean':>26}"]
-    for name in METRICS:
-        m = result["metrics"][name]
+    for name, m in result["metrics"].items():
         ci = f"[{num(m['ci95'][0])}, {num(m['ci95'][1])}]"
-        lines.append(f"{name:<16}{METRIC_UNITS[name]:>5}{num(m['mean']):>12}"
+        lines.append(f"{name:<17}{result['units'][name]:>4}{num(m['mean']):>12}"
                      f"{num(m['std']):>12}{num(m['iqm']):>12}{ci:>26}")
     lines.append(f"failure rate (rub or divergence): {result['failure_rate']:.3g}")
     return "\n".join(lines)

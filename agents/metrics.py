@@ -48,6 +48,8 @@ class EpisodeTrace:
         The last step's ``info["status"]`` ("ok", "rub", "diverged").
     episode_info : dict
         Episode-constant ``info`` entries of the reset (true seal, linear growth rate...).
+    steps_info : dict of ndarray
+        Further per-step ``info`` entries, one row per step (``rollout``'s ``info_keys``).
     """
 
     seed: int
@@ -60,21 +62,27 @@ class EpisodeTrace:
     truncated: bool
     status: str
     episode_info: dict[str, Any] = field(default_factory=dict)
+    steps_info: dict[str, Array] = field(default_factory=dict)
 
 
 _EPISODE_KEYS = ("seal", "growth_rate", "growth_frequency_hz", "unbalance_scale")
 
 
-def rollout(env: Any, agent: Any, seed: int, deterministic: bool = True) -> EpisodeTrace:
+def rollout(env: Any, agent: Any, seed: int, deterministic: bool = True,
+            info_keys: tuple[str, ...] = (), reset_keys: tuple[str, ...] = ()
+            ) -> EpisodeTrace:
     """Run one episode of ``agent`` on ``env`` from ``env.reset(seed=seed)``.
 
     ``agent.predict(obs, state, episode_start=[first], deterministic)`` is called at each
     step, SB3-style (the returned state is passed back). The env must end its episodes
-    (termination or a time limit).
+    (termination or a time limit). ``info_keys``: further per-step ``info`` entries to
+    record (``steps_info``); ``reset_keys``: further reset ``info`` entries
+    (``episode_info``).
     """
     obs, info0 = env.reset(seed=int(seed))
     state: Any = None
     rows: dict[str, list[Any]] = {"t": [], "r": [], "x": [], "e": [], "f": []}
+    extra: dict[str, list[Any]] = {k: [] for k in info_keys}
     first, term, trunc, info = True, False, False, info0
     while not (term or trunc):
         action, state = agent.predict(obs, state=state, episode_start=np.array([first]),
@@ -86,13 +94,16 @@ def rollout(env: Any, agent: Any, seed: int, deterministic: bool = True) -> Epis
         rows["x"].append(info["support_displacement_m"])
         rows["e"].append(info["nonsync_residual_m"])
         rows["f"].append(info["actuator_force_n"])
+        for k in info_keys:
+            extra[k].append(info[k])
     return EpisodeTrace(
         seed=int(seed), t=np.array(rows["t"]), reward=np.array(rows["r"]),
         displacement=np.array(rows["x"], dtype=np.float64),
         residual=np.array(rows["e"], dtype=np.float64),
         force=np.array(rows["f"], dtype=np.float64), terminated=bool(term),
         truncated=bool(trunc), status=str(info.get("status", "ok")),
-        episode_info={k: info0[k] for k in _EPISODE_KEYS if k in info0})
+        episode_info={k: info0[k] for k in (*_EPISODE_KEYS, *reset_keys) if k in info0},
+        steps_info={k: np.array(v, dtype=np.float64) for k, v in extra.items()})
 
 
 # ---------------------------------------------------------------------- metrics

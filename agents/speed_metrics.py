@@ -1,11 +1,9 @@
-"""Run-up metrics of ``DualRotorSealSpeed-v1`` and their evaluation (the protocol's JSON).
+"""Run-up metrics of ``DualRotorSealSpeed-v1``.
 
 :func:`speed_rollout` records a :class:`SpeedTrace` (the post-action ``info`` of each
-step); :func:`speed_metrics` scores it; :func:`evaluate_speed` runs an agent over the
-protocol seeds (:func:`agents.evaluate.episode_seeds`) and aggregates each metric with
-:func:`agents.metrics.aggregate` (mean, std, IQM, bootstrap CI, ``n``), in the layout of
-:func:`agents.evaluate.evaluate`: ``{"env", "agent", "episodes", "seeds", "metrics",
-"failure_rate", "per_episode"}``.
+step, through :func:`agents.metrics.rollout`); :func:`speed_metrics` scores it.
+:func:`agents.evaluate.evaluate` (and ``dualrotor-gym evaluate``) reports these metrics for
+a ``DualRotorSealSpeed-v1`` env, with the protocol's seeds, statistics and JSON contract.
 
 Per-episode metrics (SI units; ``dt`` the control interval):
 
@@ -38,12 +36,24 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.metrics import aggregate
+from agents.metrics import EpisodeTrace, _rms, rollout
 
 Array = NDArray[np.float64]
 DEFAULT_CRITICALS_RPM = {"LP": (2756.0, 4113.0, 8173.0), "HP": (3172.0, 6479.0)}
 SPEED_METRICS = ("return", "time_to_target_s", "overshoot", "unstable_time_s",
                  "crossing_peak_m", "crossing_rms_m", "nonsync_rms_m", "effort", "failure")
+#: the unit of each metric (the CLI's table)
+SPEED_UNITS = {"return": "-", "time_to_target_s": "s", "overshoot": "-",
+               "unstable_time_s": "s", "crossing_peak_m": "m", "crossing_rms_m": "m",
+               "nonsync_rms_m": "m", "effort": "N"}
+
+
+def is_speed_task(env: Any) -> bool:
+    """Whether ``env`` (wrapped or not) is a ``DualRotorSealSpeed-v1`` env: the envs these
+    metrics score (:func:`agents.evaluate.evaluate` picks them for it)."""
+    from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env
+
+    return isinstance(getattr(env, "unwrapped", env), DualRotorSealSpeedV1Env)
 
 
 @dataclass(frozen=True)
@@ -64,32 +74,25 @@ class SpeedTrace:
     status: str
 
 
+#: the per-step ``info`` entries a speed trace records beyond :func:`agents.metrics.rollout`'s
+SPEED_INFO_KEYS = ("lp_speed_rpm", "hp_speed_rpm", "growth_rate_now")
+#: the reset ``info`` entries it records (the operating point, rpm)
+SPEED_RESET_KEYS = ("target_rpm", "hp_target_rpm")
+
+
+def speed_trace(tr: EpisodeTrace) -> SpeedTrace:
+    """The :class:`SpeedTrace` of a :func:`agents.metrics.rollout` record made with
+    ``info_keys=SPEED_INFO_KEYS, reset_keys=SPEED_RESET_KEYS``."""
+    s, e = tr.steps_info, tr.episode_info
+    return SpeedTrace(tr.t, tr.reward, s["lp_speed_rpm"], s["hp_speed_rpm"],
+                      (float(e["target_rpm"]), float(e["hp_target_rpm"])),
+                      s["growth_rate_now"], tr.displacement, tr.residual, tr.force, tr.status)
+
+
 def speed_rollout(env: Any, agent: Any, seed: int) -> SpeedTrace:
-    """One episode of ``agent`` from ``env.reset(seed=seed)`` (SB3-style predict loop)."""
-    obs, info0 = env.reset(seed=int(seed))
-    rows: dict[str, list[Any]] = {k: [] for k in ("t", "r", "l", "h", "g", "x", "e", "f")}
-    state, first, done, info = None, True, False, info0
-    while not done:
-        a, state = agent.predict(obs, state=state, episode_start=np.array([first]),
-                                 deterministic=True)
-        first = False
-        obs, r, term, trunc, info = env.step(a)
-        done = bool(term or trunc)
-        for k, v in (("t", info["t"]), ("r", r), ("l", info["lp_speed_rpm"]),
-                     ("h", info["hp_speed_rpm"]), ("g", info["growth_rate_now"]),
-                     ("x", info["support_displacement_m"]),
-                     ("e", info["nonsync_residual_m"]), ("f", info["actuator_force_n"])):
-            rows[k].append(v)
-    return SpeedTrace(np.array(rows["t"], float), np.array(rows["r"], float),
-                      np.array(rows["l"], float), np.array(rows["h"], float),
-                      (float(info0["target_rpm"]), float(info0["hp_target_rpm"])),
-                      np.array(rows["g"], float), np.array(rows["x"], float),
-                      np.array(rows["e"], float), np.array(rows["f"], float),
-                      str(info.get("status", "ok")))
-
-
-def _rms(a: Array) -> float:
-    return float(np.sqrt(np.mean(a * a))) if a.size else float("nan")
+    """One deterministic episode of ``agent`` from ``env.reset(seed=seed)``
+    (:func:`agents.metrics.rollout`) as a :class:`SpeedTrace`."""
+    return speed_trace(rollout(env, agent, seed, True, SPEED_INFO_KEYS, SPEED_RESET_KEYS))
 
 
 def speed_metrics(tr: SpeedTrace, band: float = 0.01, crit_band: float = 0.05,
@@ -117,24 +120,6 @@ def speed_metrics(tr: SpeedTrace, band: float = 0.01, crit_band: float = 0.05,
         "failure": float(tr.status in ("rub", "diverged"))}
 
 
-def evaluate_speed(agent_spec: str, episodes: int, seed: int = 0, split: str | None = None,
-                   env_kwargs: dict[str, Any] | None = None,
-                   env_id: str = "DualRotorSealSpeed-v1") -> dict[str, Any]:
-    """The protocol of :func:`agents.evaluate.evaluate` with the metrics above (serial)."""
-    from agents import make_agent
-    from agents.evaluate import _make_env, episode_seeds
-
-    env, kw, _ = _make_env(env_id, split, env_kwargs, None)
-    agent = make_agent(agent_spec, env)
-    seeds = episode_seeds(seed, episodes)
-    per = [speed_metrics(speed_rollout(env, agent, s)) for s in seeds]
-    cols = {m: [p[m] for p in per] for m in SPEED_METRICS}
-    return {"env": env_id, "agent": agent_spec, "episodes": int(episodes), "seeds": seeds,
-            "split": split, "env_kwargs": kw,
-            "metrics": {m: aggregate(cols[m], seed=seed) for m in SPEED_METRICS
-                        if m != "failure"},
-            "failure_rate": float(np.mean(cols["failure"])), "per_episode": cols}
-
-
-__all__ = ["DEFAULT_CRITICALS_RPM", "SPEED_METRICS", "SpeedTrace", "evaluate_speed",
-           "speed_metrics", "speed_rollout"]
+__all__ = ["DEFAULT_CRITICALS_RPM", "SPEED_INFO_KEYS", "SPEED_METRICS", "SPEED_RESET_KEYS",
+           "SPEED_UNITS", "SpeedTrace", "is_speed_task", "speed_metrics", "speed_rollout",
+           "speed_trace"]

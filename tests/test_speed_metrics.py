@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -42,3 +43,59 @@ def test_never_in_band_and_no_crossing_give_nan() -> None:
                                  tr.displacement, tr.residual, tr.force, "rub"))
     assert math.isnan(m["time_to_target_s"]) and math.isnan(m["crossing_peak_m"])
     assert m["overshoot"] == 0.0 and m["failure"] == 1.0
+
+
+# ---------------------------------------------------------------------- the protocol
+def test_evaluate_reports_the_run_up_metrics() -> None:
+    """``evaluate`` on the speed task: the run-up metrics in the protocol's contract, equal
+    to :func:`speed_metrics` of the same episodes, with a known time to the band.
+
+    Start 10 rad/s (95.5 rpm) below a 9095.5 rpm target: the ramp closes 600 rad/s^2 x
+    0.5 ms = 0.3 rad/s a step (HP the same fraction: its limit is the ratio's), and the 1%
+    band (9.52 rad/s) is entered after 2 steps (10 - 0.3 k <= 9.52: k >= 1.6), t = 1 ms.
+    No critical lies within 5% of 9000..9095 rpm LP or of its HP speeds (~11,700 rpm)."""
+    import gymnasium as gym
+
+    from agents import make_agent
+    from agents.evaluate import episode_seeds, evaluate, format_table
+    from agents.speed_metrics import SPEED_UNITS, speed_rollout
+
+    env_id, kw = "DualRotorSealSpeed-v1", {"start_rpm": 9000.0,
+                                           "target_rpm": 9000.0 + 10.0 * 30 / np.pi}
+    doc = evaluate(env_id, "ramp", 2, seed=1, env_kwargs=kw, max_episode_steps=40,
+                   progress=False)
+    names = [m for m in SPEED_METRICS if m != "failure"]
+    assert list(doc["metrics"]) == names and doc["units"] == SPEED_UNITS
+    assert doc["episode_seeds"] == episode_seeds(1, 2) and doc["failure_rate"] == 0.0
+    json.dumps(doc, allow_nan=False)  # strict JSON: the NaN crossing metrics are None
+    per = doc["per_episode"]
+    assert per["time_to_target_s"] == [pytest.approx(1e-3, rel=1e-9)] * 2
+    # the ramp aims from float32 observations of the speed and the target (each off by up
+    # to ~1466 rad/s x 2^-24 = 8.7e-5 rad/s): it may overshoot by two such errors over the
+    # 952 rad/s target, 1.9e-7 relative
+    assert all(0.0 <= o <= 1.9e-7 for o in per["overshoot"])
+    assert per["crossing_peak_m"] == [None, None]
+    assert per["steps"] == [40, 40] and per["status"] == ["ok", "ok"]
+    env = gym.make(env_id, max_episode_steps=40, **kw)
+    agent = make_agent("ramp", env)
+    for i, s in enumerate(doc["episode_seeds"]):
+        m = speed_metrics(speed_rollout(env, agent, s))
+        assert per["return"][i] == m["return"] and per["effort"][i] == m["effort"]
+        assert per["nonsync_rms_m"][i] == m["nonsync_rms_m"]
+    assert doc["metrics"]["return"]["mean"] == pytest.approx(np.mean(per["return"]),
+                                                             rel=1e-15)
+    text = format_table(doc)
+    assert all(m in text for m in names)
+
+
+def test_cli_evaluates_the_speed_task(capsys: pytest.CaptureFixture[str]) -> None:
+    from agents.evaluate import evaluate
+    from dualrotor_gym.cli import main
+
+    argv = ["evaluate", "--env", "DualRotorSealSpeed-v1", "--agent", "planner",
+            "--episodes", "1", "--max-episode-steps", "10", "--json"]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc == evaluate("DualRotorSealSpeed-v1", "planner", 1, max_episode_steps=10,
+                           progress=False)
+    assert "time_to_target_s" in doc["metrics"]

@@ -77,7 +77,9 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--agent", default="zero",
                    help="zero, velocity, static, lqr, lqg, ppo or ppo:PATH (default: zero; "
                         "ppo alone: the policy shipped for --env, which brings its own env "
-                        "kwargs)")
+                        "kwargs); for DualRotorSealSpeed-v1 also ramp, planner and, with "
+                        "control_forces, velocity_sched, lqr_sched, lqg_sched (reported with "
+                        "the run-up metrics)")
     e.add_argument("--episodes", type=_positive_int, default=20,
                    help="evaluation episodes")
     e.add_argument("--seed", type=_nonneg_int, default=0,

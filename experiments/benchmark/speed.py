@@ -6,9 +6,10 @@ Run from the repository root::
     python experiments/benchmark/speed.py --episodes 1 --cases default
     python experiments/benchmark/speed.py --episodes 1 --max-steps 50 --out /tmp/s  # smoke
 
-Every cell is :func:`agents.speed_metrics.evaluate_speed` of one agent (``stay`` = the
-``zero`` agent: rates 0; ``ramp``; ``planner``; ``lqg_sched``: ramp + gain-scheduled LQG
-dampers, in the damper case only) on one case (``default``: the default seal;
+Every cell is :func:`agents.evaluate.evaluate` (the protocol) of one agent (``stay`` = the
+``zero`` agent: rates 0; ``ramp``; ``planner``; in the damper case only, the ramp with
+gain-scheduled dampers: ``velocity_sched``, ``lqr_sched`` (privileged full state),
+``lqg_sched``) on one case (``default``: the default seal;
 ``train``/``test``: the v1 splits; ``dampers``: the default seal with
 ``control_forces=True``), ``--episodes`` protocol episodes from seed ``--seed``.
 Writes ``speed/results.json`` (every cell's evaluation document),
@@ -33,46 +34,40 @@ import numpy as np
 
 import dualrotor_gym  # noqa: F401
 from agents import make_agent
-from agents.evaluate import episode_seeds
+from agents.evaluate import evaluate
 from agents.speed_metrics import (
     DEFAULT_CRITICALS_RPM,
     SPEED_METRICS,
     SpeedTrace,
-    speed_metrics,
     speed_rollout,
 )
 from dualrotor_gym.parallel import map_tasks
 
-AGENTS = {"stay": "zero", "ramp": "ramp", "planner": "planner", "lqg_sched": "lqg_sched"}
+AGENTS = {"stay": "zero", "ramp": "ramp", "planner": "planner", "velocity_sched": "velocity_sched",
+          "lqr_sched": "lqr_sched", "lqg_sched": "lqg_sched"}
 #: env keyword arguments of each case
 CASES: dict[str, dict[str, Any]] = {"default": {}, "train": {"split": "train"},
                                     "test": {"split": "test"},
                                     "dampers": {"control_forces": True}}
 #: the agents that need the damper actions
-FORCE_AGENTS = ("lqg_sched",)
+FORCE_AGENTS = ("velocity_sched", "lqr_sched", "lqg_sched")
 OUT = Path(__file__).parent / "speed"
 
 
 def cell(args: tuple[str, str, int, int, int | None]) -> tuple[dict[str, Any], SpeedTrace]:
-    """One agent on one case: the evaluation document and the first episode's trace."""
+    """One agent on one case: the evaluation document (:func:`agents.evaluate.evaluate`,
+    the protocol's) and the first episode's trace (that episode run once more, for the
+    figure: deterministic, so the same episode)."""
     name, case, episodes, seed, steps = args
     kw = dict(CASES[case])
-    split = kw.get("split")
-    if steps:
-        kw["max_episode_steps"] = steps
-    env = gym.make("DualRotorSealSpeed-v1", **kw)
-    agent = make_agent(AGENTS[name], env)
-    seeds = episode_seeds(seed, episodes)
-    traces = [speed_rollout(env, agent, s) for s in seeds]
-    per = [speed_metrics(tr) for tr in traces]
-    from agents.metrics import aggregate
-    cols = {m: [p[m] for p in per] for m in SPEED_METRICS}
-    doc = {"env": "DualRotorSealSpeed-v1", "agent": name, "case": case, "split": split,
-           "episodes": episodes, "seeds": seeds,
-           "metrics": {m: aggregate(cols[m], seed=seed) for m in SPEED_METRICS
-                       if m != "failure"},
-           "failure_rate": float(np.mean(cols["failure"])), "per_episode": cols}
-    return doc, traces[0]
+    split = kw.pop("split", None)
+    doc = evaluate("DualRotorSealSpeed-v1", AGENTS[name], episodes, seed=seed, split=split,
+                   env_kwargs=kw, progress=False, max_episode_steps=steps)
+    doc.update(agent=name, case=case)
+    env = gym.make("DualRotorSealSpeed-v1", max_episode_steps=doc["max_episode_steps"],
+                   **doc["env_kwargs"])
+    tr = speed_rollout(env, make_agent(AGENTS[name], env), doc["episode_seeds"][0])
+    return doc, tr
 
 
 def table(docs: list[dict[str, Any]]) -> str:
