@@ -19,8 +19,8 @@ The rule:
 2. the HP spool follows one of three paths, each crossing the HP criticals at the HP
    maximum rate or while tied to the LP's: ``ratio`` (HP = operating ratio x LP),
    ``hp_first`` (HP at its maximum rate to its target) and ``hp_late`` (HP held at
-   1.05 x LP, the lowest ratio the env allows, until it must leave at its maximum rate to
-   arrive with the LP);
+   the env's ``hp_floor`` (1.05) x LP, the lowest ratio it allows, until it must leave at
+   its maximum rate to arrive with the LP);
 3. at the episode start the planner predicts each path's cost by running the rule
    kinematically (no dynamics) on the grid: ``track`` as the env scores it plus the
    growth of the self-excited level, ``w_nonsync * min(1, L0 + 2 int sigma^+ dt /
@@ -63,6 +63,7 @@ class _SpeedAgent(Agent):
         n_s = len(u.sensor_dofs)
         self.i_speed = n_s * (2 if u.observe_velocity else 1)
         self.control_dt = float(u.control_dt)
+        self.hp_floor = float(u.hp_floor)
 
     def speeds(self, obs: Array) -> tuple[Array, Array]:
         """Speeds ``(n, 2)`` and operating-point targets ``(n, 2)``, rad/s."""
@@ -137,7 +138,8 @@ class PlannerAgent(_SpeedAgent):
             hp_des = tgt[:, 1]
         else:
             steps_to_go = np.abs(tgt[:, 0] - wl_next) / self.rate_step[0]
-            hp_des = np.maximum(1.05 * wl_next, tgt[:, 1] - self.rate_step[1] * steps_to_go)
+            hp_des = np.maximum(self.hp_floor * wl_next,
+                                tgt[:, 1] - self.rate_step[1] * steps_to_go)
             hp_des = np.minimum(hp_des, tgt[:, 1])
         return np.clip((hp_des - w[:, 1]) / self.rate_step[1], -1.0, 1.0)
 
@@ -152,7 +154,7 @@ class PlannerAgent(_SpeedAgent):
             a_l = self._lp_rate(w, t)
             a_h = self.hp_rate(path, w, t, a_l)
             w[0, 0] += a_l[0] * self.rate_step[0]
-            w[0, 1] = max(w[0, 1] + a_h[0] * self.rate_step[1], 1.05 * w[0, 0])
+            w[0, 1] = max(w[0, 1] + a_h[0] * self.rate_step[1], self.hp_floor * w[0, 0])
             w[0, 1] = min(max(w[0, 1], self.envelope_h[0]), self.envelope_h[1])
             d = float(track_distance(w, t, start)[0])
             g = grid_growth(lp, ratio, growth, float(w[0, 0]), float(w[0, 1]))

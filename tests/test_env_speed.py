@@ -14,7 +14,7 @@ from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.dynamics.excitation import SpeedRamp
 from dualrotor_gym.dynamics.integrate import simulate
 from dualrotor_gym.dynamics.seal import SealForce
-from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv
+from dualrotor_gym.envs.speed_env import HP_FLOOR_RATIO, DualRotorSealSpeedEnv
 from dualrotor_gym.errors import ParameterError
 
 ENV_ID = "DualRotorSealSpeed-v0"
@@ -144,7 +144,7 @@ def test_independent_hp_and_forces() -> None:
         _, _, term, _, info = e.step(np.array([1.0, -1.0, 0.5, 0, 0, -0.5], np.float32))
         assert not term
     assert info["hp_speed_rpm"] < e.ratio * info["lp_speed_rpm"]  # HP went down
-    assert info["hp_speed_rpm"] >= 1.05 * info["lp_speed_rpm"]
+    assert info["hp_speed_rpm"] >= HP_FLOOR_RATIO * info["lp_speed_rpm"]
     np.testing.assert_allclose(info["actuator_force_n"], [100.0, 0.0, 0.0, -100.0])
     terms = info["reward_terms"]
     assert terms["effort"] == pytest.approx(-0.01 * (1 + 1 + 0.25 + 0.25) / 6)

@@ -24,6 +24,9 @@ from dualrotor_gym.errors import ParameterError
 
 _speed_kernel = _sk.speed_env_step
 BANDS = ("reduced", "full", "none")
+#: with ``independent_hp`` the HP speed is kept >= this x the LP speed (the seal model is
+#: coarse near equal speeds, where its sliding speed vanishes); an env's ``hp_floor``
+HP_FLOOR_RATIO = 1.05
 #: the shipped engine's operating LP speed, rpm: the speed defaults below are its, scaled
 #: by a rotor file's ``lp_rpm / ENGINE_LP_RPM`` (1 for the shipped engine)
 ENGINE_LP_RPM = 10780.0
@@ -239,9 +242,11 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
             raise ParameterError(f"band must be one of {BANDS}, got {band!r}")
         if int(band_points) < 2:
             raise ParameterError(f"band_points must be >= 2, got {band_points!r}")
-        if independent_hp and self.envelope[1][1] < 1.05 * self.envelope[0][1]:
-            raise ParameterError("with independent_hp the HP envelope's high must be >= 1.05 "
-                                 "x the LP envelope's high (HP is kept >= 1.05 wL)")
+        self.hp_floor = HP_FLOOR_RATIO
+        if independent_hp and self.envelope[1][1] < self.hp_floor * self.envelope[0][1]:
+            raise ParameterError(f"with independent_hp the HP envelope's high must be >= "
+                                 f"{self.hp_floor:g} x the LP envelope's high (HP is kept >= "
+                                 f"{self.hp_floor:g} wL)")
         self.rate_limits = (float(lp_rate_limit), float(hp_rate))
         self.independent_hp, self.control_forces = bool(independent_hp), bool(control_forces)
         self.w_speed = float(w_speed)
@@ -346,7 +351,7 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
         env_clip += end_lc != end_l
         if self.independent_hp:
             end_h = float(w[1]) + a_speed[1] * self.rate_limits[1] * T
-            end_hc = min(max(end_h, lo_h, 1.05 * end_lc), hi_h)
+            end_hc = min(max(end_h, lo_h, self.hp_floor * end_lc), hi_h)
             env_clip += end_hc != end_h
         else:
             end_hc = self.ratio * end_lc

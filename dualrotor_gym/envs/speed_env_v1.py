@@ -10,12 +10,12 @@ from numpy.typing import NDArray
 
 from dualrotor_gym.envs._info import sum_terms
 from dualrotor_gym.envs.params import SPLITS_V1, Value, check_settings
-from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv, SpeedPlant
+from dualrotor_gym.envs.speed_env import HP_FLOOR_RATIO, DualRotorSealSpeedEnv, SpeedPlant
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
 from dualrotor_gym.errors import ParameterError
 
 #: HP / LP speed ratios of the per-episode stability grid (with the operating ratio)
-GRID_RATIOS = (1.05, 1.6)
+GRID_RATIOS = (HP_FLOOR_RATIO, 1.6)
 #: LP speeds of the per-episode stability grid across the LP envelope
 GRID_LP_POINTS = 8
 
@@ -48,7 +48,7 @@ class DualRotorSealSpeedV1Env(DualRotorSealSpeedEnv):
     Action and observation spaces, starting state and episode end are v0's with
     ``independent_hp=True``: action ``[LP rate, HP rate (, damper forces)]`` in [-1, 1];
     observation v0's (support displacements, speeds / operating speeds, target LP /
-    operating LP). The HP speed is kept >= 1.05 x LP (v0's rule: the seal model is
+    operating LP). The HP speed is kept >= 1.05 x LP (``hp_floor``, v0's rule: the seal model is
     coarse near equal speeds, where its sliding speed vanishes; see docs/speed_v1.md).
 
     Arguments

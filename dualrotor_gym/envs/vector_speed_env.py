@@ -101,7 +101,7 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         rate_l = np.where(end_lc == end_l, a_speed[:, 0] * rl, (end_lc - w[:, 0]) / T)
         if t.independent_hp:
             end_h = w[:, 1] + a_speed[:, 1] * rh * T
-            end_hc = np.minimum(np.maximum(np.maximum(end_h, lo_h), 1.05 * end_lc), hi_h)
+            end_hc = np.minimum(np.maximum(np.maximum(end_h, lo_h), t.hp_floor * end_lc), hi_h)
             env_clip += end_hc != end_h
             rate_h = np.where(end_hc == end_h, a_speed[:, 1] * rh, (end_hc - w[:, 1]) / T)
         else:
