@@ -234,7 +234,6 @@ class DualRotorSealVectorEnv(VectorEnv):
         if not self._ready:
             raise RuntimeError("call reset() before step()")
         t = self.template
-        n = self.num_envs
         a = checked_actions(actions, cast(tuple[int, ...], self.action_space.shape))
         over = np.abs(a) > 1.0
         clipped = np.count_nonzero(over, axis=1)
@@ -269,18 +268,25 @@ class DualRotorSealVectorEnv(VectorEnv):
         rewards = np.where(active, ns + tot + eff, 0.0)
         terminated = rub | bad
         truncated = active & (self._steps >= self.max_episode_steps)
-        status = _STATUS_NAMES[rub.astype(np.int64) + 2 * bad]  # bad envs are never rub
-        contact = _CONTACT_NAMES[stats[:, 3].astype(np.int64).clip(0, 2)]
-        contact[bad] = "unknown"
-        message = np.array([STATUS.get(int(c), "") if c != _ek.OK else "" for c in
-                            self._codes], dtype=object) if bad.any() else np.full(n, "",
-                                                                                  object)
+        status, contact, message = self._status(rub, bad)
         infos = self._step_info(active, clipped, status, rub, bad, message, contact,
                                 ns, tot, eff)
         for i in np.flatnonzero(resetting):
             infos = self._add_info(infos, self._reset_one(int(i), None, None), int(i))
         self._autoreset = terminated | truncated
         return self._obs.copy(), rewards, terminated, truncated, infos
+
+    def _status(self, rub: NDArray[np.bool_], bad: NDArray[np.bool_]
+                ) -> tuple[NDArray[np.object_], NDArray[np.object_], NDArray[np.object_]]:
+        """Per env after a step: ``info["status"]``, the contact state and the kernel's
+        message (the single env's); ``rub``, ``bad``: rubbed / diverged (never both)."""
+        status = _STATUS_NAMES[rub.astype(np.int64) + 2 * bad]
+        contact = _CONTACT_NAMES[self._stats[:, 3].astype(np.int64).clip(0, 2)]
+        contact[bad] = "unknown"
+        message = np.array([STATUS.get(int(c), "") if c != _ek.OK else "" for c in
+                            self._codes], dtype=object) if bad.any() else np.full(
+                                self.num_envs, "", object)
+        return status, contact, message
 
     def _step_torch(self, active: NDArray[np.bool_], CT: NDArray[np.float64]) -> None:
         """The step on the torch backend: copy in the rows reset since the last step, step,

@@ -7,7 +7,9 @@ vectorization_mode="vector_entry_point", **kwargs)`` builds
 after ``max_episode_steps``), with the model built once and a step one call of
 :func:`dualrotor_gym.envs._kernels.speed_vector.speed_step_batch` (``parallel=True``: its
 ``prange`` twin) over the per-rotor states. Each rotor runs the single env's kernel on its
-rows, and the rate/envelope rules, observation and reward are the single env's formulas
+rows (``parallel=None``: serial or parallel per step by measured time,
+:class:`~dualrotor_gym.envs._threads.KernelChoice`, as the seal vector env), and the
+rate/envelope rules, observation and reward are the single env's formulas
 applied to the batch elementwise, so the results equal the single env's bit for bit
 (tested against ``SyncVectorEnv``; infos: the entries of
 :data:`COMPARED_INFO`, the reward terms and the seal). Resets run the single env's own
@@ -24,13 +26,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, cast
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from dualrotor_gym.envs._info import checked_actions
 from dualrotor_gym.envs._kernels import speed_vector as _svk
 from dualrotor_gym.envs._kernels import step as _ek
-from dualrotor_gym.envs.plant import CONTACT, STATUS
+from dualrotor_gym.envs._threads import KernelChoice
 from dualrotor_gym.envs.speed_env import SpeedPlant
 from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env, grid_growth
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
@@ -181,13 +184,16 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         p = cast(SpeedPlant, self.template.plant)
         st, sp = self._state, self._speed
         assert self._seal is not None
-        kernel = _batch_parallel if self.parallel else _batch
-        kernel(active, self._codes, *p.mats, p.unb_rows_x, p.unb_rows_y, p.act_rows, p.TsT,
-               p.Ts, p.dt, sp["speed"], sp["rate"], st["q"], st["v"], st["a"], st["theta"],
-               st["g"], p.n_sub, self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"],
-               st["u_cmd"], p.lag, *self._seal, p.newton_tol, p.max_newton, p.sens_rows,
-               p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"], p.mu_track,
-               st["resid"], self._stats, self._kinfo)
+        if self._choice is None:
+            split = self.num_envs > 1 and numba.get_num_threads() > 1
+            self._choice = KernelChoice(self.parallel, split)
+        self._choice.run(
+            (_batch, _batch_parallel), active, self._codes, *p.mats, p.unb_rows_x,
+            p.unb_rows_y, p.act_rows, p.TsT, p.Ts, p.dt, sp["speed"], sp["rate"], st["q"],
+            st["v"], st["a"], st["theta"], st["g"], p.n_sub, self._unb_mag, p.unb_phase,
+            p.unb_rotor, st["f_act"], st["u_cmd"], p.lag, *self._seal, p.newton_tol,
+            p.max_newton, p.sens_rows, p.divergence_limit, st["y"], st["yd"], st["ys"],
+            st["z"], p.mu_track, st["resid"], self._stats, self._kinfo)
 
     def _observe(self, ok: NDArray[np.bool_], a: NDArray[np.float64]) -> None:
         """v0's observation of the envs that stepped fine, the speeds and target last."""
@@ -206,12 +212,7 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
                bad: NDArray[np.bool_], terms: dict[str, NDArray[np.float64]],
                dist: NDArray[np.float64]) -> dict[str, Any]:
         sp = self._speed
-        stats = self._stats
-        status = np.where(bad, "diverged", np.where(rub, "rub", "ok")).astype(object)
-        contact = np.array(CONTACT, dtype=object)[stats[:, 3].astype(np.int64).clip(0, 2)]
-        contact[bad] = "unknown"
-        message = np.array([STATUS.get(int(c), "") if c != _ek.OK else "" for c in
-                            self._codes], dtype=object)
+        status, contact, message = self._status(rub, bad)
         zero = np.zeros(self.num_envs)
         info = self._step_info(active, clipped, status, rub, bad, message, contact,
                                zero, zero, zero)
