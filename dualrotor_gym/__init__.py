@@ -41,6 +41,10 @@ def _register() -> None:
                      vector_entry_point="dualrotor_gym.envs.vector_speed_env:"
                                         "DualRotorSealSpeedVectorEnv",
                      max_episode_steps=4000)
+    if "DualRotorSealSpeed-v2" not in gym.registry:
+        gym.register(id="DualRotorSealSpeed-v2",
+                     entry_point="dualrotor_gym.envs.speed_env_v2:DualRotorSealSpeedV2Env",
+                     max_episode_steps=4000)
 
 
 _register()

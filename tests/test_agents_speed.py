@@ -8,7 +8,7 @@ import pytest
 
 import dualrotor_gym  # noqa: F401
 from agents import make_agent
-from agents.speed import PATHS
+from agents.speed import COST_PATHS, PATHS
 
 STEPS = 15
 
@@ -53,7 +53,7 @@ def test_planner_picks_the_cheapest_predicted_path() -> None:
     obs, _ = env.reset(seed=0)
     _, state = agent.predict(obs[None, :], state=agent.initial_state(1))
     w, tgt = agent.speeds(obs[None, :].astype(np.float64))
-    costs = [agent.predicted_cost(k, w[0], tgt[0]) for k in range(len(PATHS))]
+    costs = [agent.predicted_cost(k, w[0], tgt[0]) for k in range(len(COST_PATHS))]
     assert state[0] == int(np.argmin(costs))
 
 
@@ -177,3 +177,28 @@ def test_scheduled_lqr_interpolates_its_gain(sched_env: gym.Env) -> None:
     obs = np.zeros((2, sched_env.observation_space.shape[0]))
     with pytest.raises(ValueError, match="batch size must be 1"):
         agent.predict(obs)
+
+
+@pytest.mark.parametrize(("seal", "band"), [({}, True), ({"k_s": 1e7, "mu": 0.15}, False)])
+def test_planner_rides_the_band_on_v2_where_the_seal_is_unstable(seal: dict, band: bool
+                                                                 ) -> None:
+    """v2 lets the HP below the LP: on the default seal (unstable everywhere, least so
+    in the band, docs/speed_v1.md) the planner takes the band; on a seal stable over the
+    plane (k_s 1e7, mu 0.15: -1.3 .. -3.5 1/s) it keeps rule 3's pick."""
+    env = gym.make("DualRotorSealSpeed-v2", **seal)
+    u = env.unwrapped
+    assert u.hp_floor == 0.95 and u.seal_quadrature == "adaptive"
+    agent = make_agent("planner", env)
+    obs, _ = env.reset(seed=0)
+    _, state = agent.predict(obs[None, :], state=agent.initial_state(1))
+    assert (state[0] == PATHS.index("band")) == band
+    if band:  # the first step heads for the band: the HP decelerates at its full rate
+        a, _ = agent.predict(obs[None, :], state=state)
+        assert a[0, 1] == -1.0
+
+
+def test_v2_checks_its_floor_and_v1_never_rides_the_band() -> None:
+    with pytest.raises(ValueError, match="hp_floor must be a number in"):
+        gym.make("DualRotorSealSpeed-v2", hp_floor=1.2)
+    agent = make_agent("planner", gym.make("DualRotorSealSpeed-v1"))
+    assert agent.hp_floor == 1.05  # > BAND_RATIO: rule 4 is off (choose never runs it)

@@ -15,7 +15,10 @@ path (every 40th step), not the env's grid (which stops at HP/LP 1.05).
 
 * ``band``: the planner's ``hp_late`` path with its floor at ``--band`` x LP: LP at the
   maximum rate; HP to the band at its maximum rate, riding it, leaving it at its maximum
-  rate at the latest step that still arrives with the LP.
+  rate at the latest step that still arrives with the LP (with v1's HP rate limit,
+  ratio x the LP's, that is at once: the ramp);
+* ``band_first``: HP riding the band until the LP is on target, then at its maximum rate
+  to its own (arriving late).
 
 Run from the repository root (each episode ~10-30 s on a loaded 2-core machine)::
 
@@ -60,6 +63,22 @@ class BandAgent(PlannerAgent):
         return s
 
 
+class BandFirstAgent(BandAgent):
+    """LP at the maximum rate; HP riding ``band`` x LP until the LP is on target, then to
+    its own target at its maximum rate (arrives late: the price of the ride)."""
+
+    name = "band_first"
+
+    def _act(self, obs: Any, state: Any, deterministic: bool) -> tuple[Any, Any]:
+        w, tgt = self.speeds(obs)
+        a_l = self._lp_rate(w, tgt)
+        wl_next = w[:, 0] + a_l * self.rate_step[0]
+        lp_done = np.abs(tgt[:, 0] - wl_next) < 0.5 * self.rate_step[0]
+        hp_des = np.where(lp_done, tgt[:, 1], self.hp_floor * wl_next)
+        a_h = np.clip((hp_des - w[:, 1]) / self.rate_step[1], -1.0, 1.0)
+        return self._pack(a_l, a_h), state
+
+
 def path_growth(u: Any, lp_rpm: np.ndarray, hp_rpm: np.ndarray, every: int) -> np.ndarray:
     """The episode seal's linearised growth rate (1/s) at every ``every``-th step's speeds
     (the plant's eigenvalues, not the env's grid: that grid stops at HP/LP 1.05)."""
@@ -81,9 +100,10 @@ def run(k_s: float, mu: float, factor: float, band: float, seeds: list[int]
                    hp_rate_limit=factor * 1.299 * 600.0)
     u: Any = env.unwrapped
     u.hp_floor = min(band, u.hp_floor) - 0.01  # the env lets the HP into the band
-    out: dict[str, list[dict[str, float]]] = {"ramp": [], "band": []}
+    out: dict[str, list[dict[str, float]]] = {"ramp": [], "band": [], "band_first": []}
     for s in seeds:
-        for name, agent in (("ramp", RampAgent(env)), ("band", BandAgent(env, band))):
+        for name, agent in (("ramp", RampAgent(env)), ("band", BandAgent(env, band)),
+                            ("band_first", BandFirstAgent(env, band))):
             tr = speed_rollout(env, agent, s)
             m = speed_metrics(tr)
             w = np.stack([tr.lp_rpm, tr.hp_rpm], axis=1) * np.pi / 30
