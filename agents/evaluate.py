@@ -31,8 +31,8 @@ Protocol (docs/evaluation.md)
   force over steps and channels, ``info["actuator_force_n"]``, N); ``growth_rate`` (1/s,
   :func:`growth_rate`); ``failure`` (terminated by rub or divergence). A failed episode
   keeps its metrics up to its end (non-finite rows of a diverged step are dropped).
-  ``DualRotorSealSpeed-v1`` (the run-up task) reports the run-up's metrics instead
-  (:mod:`agents.speed_metrics`: ``return``, ``time_to_target_s``, ``overshoot``,
+  ``DualRotorSealSpeed-v1`` and ``-v2`` (the run-up task) report the run-up's metrics
+  instead (:mod:`agents.speed_metrics`: ``return``, ``time_to_target_s``, ``overshoot``,
   ``unstable_time_s``, ``crossing_peak_m``, ``crossing_rms_m``, ``nonsync_rms_m``,
   ``effort``; :func:`metric_names`), with the same statistics and layout; ``units``
   names each metric's unit.
@@ -328,7 +328,8 @@ def _episode(setup: _Setup, seed: int) -> dict[str, Any]:
 
 def metric_names(env: Any) -> tuple[tuple[str, ...], dict[str, str]]:
     """The metrics :func:`evaluate` reports for ``env`` and their units: the run-up's
-    (:mod:`agents.speed_metrics`) for ``DualRotorSealSpeed-v1``, else :data:`METRICS`."""
+    (:mod:`agents.speed_metrics`) for ``DualRotorSealSpeed-v1`` / ``-v2``, else
+    :data:`METRICS`."""
     if is_speed_task(env):
         return tuple(m for m in SPEED_METRICS if m != "failure"), dict(SPEED_UNITS)
     return METRICS, dict(METRIC_UNITS)

@@ -49,8 +49,8 @@ SPEED_UNITS = {"return": "-", "time_to_target_s": "s", "overshoot": "-",
 
 
 def is_speed_task(env: Any) -> bool:
-    """Whether ``env`` (wrapped or not) is a ``DualRotorSealSpeed-v1`` env: the envs these
-    metrics score (:func:`agents.evaluate.evaluate` picks them for it)."""
+    """Whether ``env`` (wrapped or not) is a ``DualRotorSealSpeed-v1`` (or ``-v2``) env:
+    the envs these metrics score (:func:`agents.evaluate.evaluate` picks them for it)."""
     from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env
 
     return isinstance(getattr(env, "unwrapped", env), DualRotorSealSpeedV1Env)

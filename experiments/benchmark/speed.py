@@ -11,7 +11,8 @@ Every cell is :func:`agents.evaluate.evaluate` (the protocol) of one agent (``st
 gain-scheduled dampers: ``velocity_sched``, ``lqr_sched`` (privileged full state),
 ``lqg_sched``) on one case (``default``: the default seal;
 ``train``/``test``: the v1 splits; ``dampers``: the default seal with
-``control_forces=True``), ``--episodes`` protocol episodes from seed ``--seed``.
+``control_forces=True``; ``v2``: ``DualRotorSealSpeed-v2``'s default seal, where the HP
+may ride below the LP), ``--episodes`` protocol episodes from seed ``--seed``.
 Writes ``speed/results.json`` (every cell's evaluation document),
 ``speed/results.md`` (means of the metrics) and ``speed/speed_vs_time.png`` (each agent's
 LP and HP speed against time in the first episode of each case, with the targets, the
@@ -48,7 +49,8 @@ AGENTS = {"stay": "zero", "ramp": "ramp", "planner": "planner", "velocity_sched"
 #: env keyword arguments of each case
 CASES: dict[str, dict[str, Any]] = {"default": {}, "train": {"split": "train"},
                                     "test": {"split": "test"},
-                                    "dampers": {"control_forces": True}}
+                                    "dampers": {"control_forces": True},
+                                    "v2": {"env_id": "DualRotorSealSpeed-v2"}}
 #: the agents that need the damper actions
 FORCE_AGENTS = ("velocity_sched", "lqr_sched", "lqg_sched")
 OUT = Path(__file__).parent / "speed"
@@ -61,10 +63,11 @@ def cell(args: tuple[str, str, int, int, int | None]) -> tuple[dict[str, Any], S
     name, case, episodes, seed, steps = args
     kw = dict(CASES[case])
     split = kw.pop("split", None)
-    doc = evaluate("DualRotorSealSpeed-v1", AGENTS[name], episodes, seed=seed, split=split,
+    env_id = kw.pop("env_id", "DualRotorSealSpeed-v1")
+    doc = evaluate(env_id, AGENTS[name], episodes, seed=seed, split=split,
                    env_kwargs=kw, progress=False, max_episode_steps=steps)
     doc.update(agent=name, case=case)
-    env = gym.make("DualRotorSealSpeed-v1", max_episode_steps=doc["max_episode_steps"],
+    env = gym.make(env_id, max_episode_steps=doc["max_episode_steps"],
                    **doc["env_kwargs"])
     tr = speed_rollout(env, make_agent(AGENTS[name], env), doc["episode_seeds"][0])
     return doc, tr
