@@ -55,6 +55,7 @@ def test_evaluate_reports_the_run_up_metrics() -> None:
     band (9.52 rad/s) is entered after 2 steps (10 - 0.3 k <= 9.52: k >= 1.6), t = 1 ms.
     No critical lies within 5% of 9000..9095 rpm LP or of its HP speeds (~11,700 rpm)."""
     import gymnasium as gym
+    from threadpoolctl import threadpool_limits
 
     from agents import make_agent
     from agents.evaluate import episode_seeds, evaluate, format_table
@@ -76,7 +77,8 @@ def test_evaluate_reports_the_run_up_metrics() -> None:
     assert all(0.0 <= o <= 1.9e-7 for o in per["overshoot"])
     assert per["crossing_peak_m"] == [None, None]
     assert per["steps"] == [40, 40] and per["status"] == ["ok", "ok"]
-    env = gym.make(env_id, max_episode_steps=40, **kw)
+    with threadpool_limits(1):  # as evaluate builds its env: the model's BLAS round-off
+        env = gym.make(env_id, max_episode_steps=40, **kw)
     agent = make_agent("ramp", env)
     for i, s in enumerate(doc["episode_seeds"]):
         m = speed_metrics(speed_rollout(env, agent, s))
