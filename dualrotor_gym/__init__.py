@@ -44,6 +44,8 @@ def _register() -> None:
     if "DualRotorSealSpeed-v2" not in gym.registry:
         gym.register(id="DualRotorSealSpeed-v2",
                      entry_point="dualrotor_gym.envs.speed_env_v2:DualRotorSealSpeedV2Env",
+                     vector_entry_point="dualrotor_gym.envs.vector_speed_env:"
+                                        "DualRotorSealSpeedV2VectorEnv",
                      max_episode_steps=4000)
 
 

@@ -50,13 +50,15 @@ def test_grid_growth_bilinear_and_clamped() -> None:
     assert grid_growth(lp, ratio, g, 9.0, 90.0) == pytest.approx(g[-1, -1], rel=1e-14)
 
 
-def test_vector_env_equals_sync_vector_env() -> None:
+@pytest.mark.parametrize("env_id", ["DualRotorSealSpeed-v1", "DualRotorSealSpeed-v2"])
+def test_vector_env_equals_sync_vector_env(env_id: str) -> None:
+    # v2: the same machinery with v2's template (adaptive quadrature; its floor is not
+    # reached in these 15 steps: tests/test_env_speed_v2.py covers it on the single env)
     n = 3
     kw = {"split": "train", "control_forces": True}
-    vec = gym.make_vec("DualRotorSealSpeed-v1", num_envs=n,
-                       vectorization_mode="vector_entry_point", max_episode_steps=STEPS, **kw)
-    ref = gym.vector.SyncVectorEnv([lambda: gym.make("DualRotorSealSpeed-v1",
-                                                     max_episode_steps=STEPS, **kw)
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                       max_episode_steps=STEPS, **kw)
+    ref = gym.vector.SyncVectorEnv([lambda: gym.make(env_id, max_episode_steps=STEPS, **kw)
                                     for _ in range(n)])
     o1, _ = vec.reset(seed=7)
     o2, _ = ref.reset(seed=7)

@@ -34,7 +34,8 @@ class DualRotorSealSpeedV2Env(DualRotorSealSpeedV1Env):
       near equal speeds, docs/seal_faces.md), about 2x slower a step than v1's fixed rule.
 
     The per-episode stability grid (``info["stability_grid"]``) adds the ratios
-    ``hp_floor`` and :data:`BAND_RATIO`. No native vector env (yet).
+    ``hp_floor`` and :data:`BAND_RATIO`. Native vector env:
+    :class:`~dualrotor_gym.envs.vector_speed_env.DualRotorSealSpeedV2VectorEnv`.
 
     Arguments
     ---------

@@ -36,6 +36,7 @@ from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._threads import KernelChoice
 from dualrotor_gym.envs.speed_env import SpeedPlant
 from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env, grid_growth
+from dualrotor_gym.envs.speed_env_v2 import DualRotorSealSpeedV2Env
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
 from dualrotor_gym.errors import ParameterError
@@ -237,4 +238,11 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         return info
 
 
-__all__ = ["COMPARED_INFO", "DualRotorSealSpeedVectorEnv"]
+class DualRotorSealSpeedV2VectorEnv(DualRotorSealSpeedVectorEnv):
+    """``num_envs`` copies of ``DualRotorSealSpeed-v2`` (the same machinery: the template's
+    ``hp_floor`` and seal quadrature are v2's)."""
+
+    env_class = DualRotorSealSpeedV2Env
+
+
+__all__ = ["COMPARED_INFO", "DualRotorSealSpeedV2VectorEnv", "DualRotorSealSpeedVectorEnv"]
