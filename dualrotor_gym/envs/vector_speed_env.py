@@ -7,7 +7,9 @@ vectorization_mode="vector_entry_point", **kwargs)`` builds
 after ``max_episode_steps``), with the model built once and a step one call of
 :func:`dualrotor_gym.envs._kernels.speed_vector.speed_step_batch` (``parallel=True``: its
 ``prange`` twin) over the per-rotor states. Each rotor runs the single env's kernel on its
-rows, and the rate/envelope rules, observation and reward are the single env's formulas
+rows (``parallel=None``: serial or parallel per step by measured time,
+:class:`~dualrotor_gym.envs._threads.KernelChoice`, as the seal vector env), and the
+rate/envelope rules, observation and reward are the single env's formulas
 applied to the batch elementwise, so the results equal the single env's bit for bit
 (tested against ``SyncVectorEnv``; infos: the entries of
 :data:`COMPARED_INFO`, the reward terms and the seal). Resets run the single env's own
@@ -24,15 +26,17 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, cast
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from dualrotor_gym.envs._info import checked_actions
 from dualrotor_gym.envs._kernels import speed_vector as _svk
 from dualrotor_gym.envs._kernels import step as _ek
-from dualrotor_gym.envs.plant import CONTACT, STATUS
+from dualrotor_gym.envs._threads import KernelChoice
 from dualrotor_gym.envs.speed_env import SpeedPlant
 from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env, grid_growth
+from dualrotor_gym.envs.speed_env_v2 import DualRotorSealSpeedV2Env
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
 from dualrotor_gym.errors import ParameterError
@@ -101,7 +105,7 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         rate_l = np.where(end_lc == end_l, a_speed[:, 0] * rl, (end_lc - w[:, 0]) / T)
         if t.independent_hp:
             end_h = w[:, 1] + a_speed[:, 1] * rh * T
-            end_hc = np.minimum(np.maximum(np.maximum(end_h, lo_h), 1.05 * end_lc), hi_h)
+            end_hc = np.minimum(np.maximum(np.maximum(end_h, lo_h), t.hp_floor * end_lc), hi_h)
             env_clip += end_hc != end_h
             rate_h = np.where(end_hc == end_h, a_speed[:, 1] * rh, (end_hc - w[:, 1]) / T)
         else:
@@ -181,13 +185,16 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         p = cast(SpeedPlant, self.template.plant)
         st, sp = self._state, self._speed
         assert self._seal is not None
-        kernel = _batch_parallel if self.parallel else _batch
-        kernel(active, self._codes, *p.mats, p.unb_rows_x, p.unb_rows_y, p.act_rows, p.TsT,
-               p.Ts, p.dt, sp["speed"], sp["rate"], st["q"], st["v"], st["a"], st["theta"],
-               st["g"], p.n_sub, self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"],
-               st["u_cmd"], p.lag, *self._seal, p.newton_tol, p.max_newton, p.sens_rows,
-               p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"], p.mu_track,
-               st["resid"], self._stats, self._kinfo)
+        if self._choice is None:
+            split = self.num_envs > 1 and numba.get_num_threads() > 1
+            self._choice = KernelChoice(self.parallel, split)
+        self._choice.run(
+            (_batch, _batch_parallel), active, self._codes, *p.mats, p.unb_rows_x,
+            p.unb_rows_y, p.act_rows, p.TsT, p.Ts, p.dt, sp["speed"], sp["rate"], st["q"],
+            st["v"], st["a"], st["theta"], st["g"], p.n_sub, self._unb_mag, p.unb_phase,
+            p.unb_rotor, st["f_act"], st["u_cmd"], p.lag, *self._seal, p.newton_tol,
+            p.max_newton, p.sens_rows, p.divergence_limit, st["y"], st["yd"], st["ys"],
+            st["z"], p.mu_track, st["resid"], self._stats, self._kinfo)
 
     def _observe(self, ok: NDArray[np.bool_], a: NDArray[np.float64]) -> None:
         """v0's observation of the envs that stepped fine, the speeds and target last."""
@@ -206,12 +213,7 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
                bad: NDArray[np.bool_], terms: dict[str, NDArray[np.float64]],
                dist: NDArray[np.float64]) -> dict[str, Any]:
         sp = self._speed
-        stats = self._stats
-        status = np.where(bad, "diverged", np.where(rub, "rub", "ok")).astype(object)
-        contact = np.array(CONTACT, dtype=object)[stats[:, 3].astype(np.int64).clip(0, 2)]
-        contact[bad] = "unknown"
-        message = np.array([STATUS.get(int(c), "") if c != _ek.OK else "" for c in
-                            self._codes], dtype=object)
+        status, contact, message = self._status(rub, bad)
         zero = np.zeros(self.num_envs)
         info = self._step_info(active, clipped, status, rub, bad, message, contact,
                                zero, zero, zero)
@@ -236,4 +238,11 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         return info
 
 
-__all__ = ["COMPARED_INFO", "DualRotorSealSpeedVectorEnv"]
+class DualRotorSealSpeedV2VectorEnv(DualRotorSealSpeedVectorEnv):
+    """``num_envs`` copies of ``DualRotorSealSpeed-v2`` (the same machinery: the template's
+    ``hp_floor`` and seal quadrature are v2's)."""
+
+    env_class = DualRotorSealSpeedV2Env
+
+
+__all__ = ["COMPARED_INFO", "DualRotorSealSpeedV2VectorEnv", "DualRotorSealSpeedVectorEnv"]
