@@ -20,6 +20,7 @@ from dualrotor_gym.dynamics.seal_params import seal_choices
 from dualrotor_gym.envs._info import MUTABLE, copied, sum_terms
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._modes import lowest_modes, modal_kick
+from dualrotor_gym.envs._pickle import env_getstate, env_setstate
 from dualrotor_gym.envs._rotor import env_rotor
 from dualrotor_gym.envs.params import (
     Value,
@@ -272,27 +273,11 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle everything but the derived matrices (rebuilt on loading) and the window
-        (a new one opens on loading)."""
-        state = self.__dict__.copy()
-        state.pop("_viewer")
-        state.pop("_o_y")  # a view of _obs: made again on loading
-        plant = state.pop("plant")
-        state["_plant_state"] = {k: getattr(plant, k).copy() for k in _PLANT_STATE}
-        state["_plant_episode"] = (plant.unbalance, getattr(plant, "params", None))
-        return state
+        (a new one opens on loading): :mod:`dualrotor_gym.envs._pickle`."""
+        return env_getstate(self)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        saved, (unb, params) = state.pop("_plant_state"), state.pop("_plant_episode")
-        self.__dict__.update(state)
-        self._o_y = self._obs[:self._y_buf.size]
-        self._build_plant()
-        self.plant.set_unbalance(unb)
-        if params is not None:
-            self.plant.set_seal(params)
-        for k, val in saved.items():
-            getattr(self.plant, k)[...] = val
-        self._viewer = None
-        self._open_viewer()
+        env_setstate(self, state)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -451,6 +436,3 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._viewer.close()
         super().close()
 
-
-_PLANT_STATE = ("q", "v", "a", "theta", "g", "jac", "jpiv", "jrate", "f_act", "u_cmd", "y", "yd",
-                "ys", "z", "resid")

@@ -40,9 +40,10 @@ from numpy.typing import NDArray
 from dualrotor_gym.envs._info import checked_actions
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._kernels import vector as _evk
+from dualrotor_gym.envs._pickle import PLANT_STATE as _PLANT_STATE
 from dualrotor_gym.envs._threads import KernelChoice, select_threading_layer
 from dualrotor_gym.envs.plant import CONTACT, STATUS
-from dualrotor_gym.envs.seal_env import _PLANT_STATE, OBS_SCALE, REWARD_SCALE, DualRotorSealEnv
+from dualrotor_gym.envs.seal_env import OBS_SCALE, REWARD_SCALE, DualRotorSealEnv
 from dualrotor_gym.errors import ParameterError
 
 _SEAL_KEYS = ("k_s", "mu", "N0", "r_s")
