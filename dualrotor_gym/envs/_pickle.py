@@ -19,7 +19,6 @@ def env_getstate(env: Any) -> dict[str, Any]:
     """The env's ``__dict__`` for pickling, with the plant replaced by its state."""
     state = env.__dict__.copy()
     state.pop("_viewer")
-    state.pop("_o_y")  # a view of _obs: made again on loading
     plant = state.pop("plant")
     state["_plant_state"] = {k: getattr(plant, k).copy() for k in PLANT_STATE}
     state["_plant_episode"] = (plant.unbalance, getattr(plant, "params", None))
@@ -31,7 +30,6 @@ def env_setstate(env: Any, state: dict[str, Any]) -> None:
     state, open a new window if it renders to one."""
     saved, (unb, params) = state.pop("_plant_state"), state.pop("_plant_episode")
     env.__dict__.update(state)
-    env._o_y = env._obs[:env._y_buf.size]
     env._build_plant()
     env.plant.set_unbalance(unb)
     if params is not None:

@@ -69,6 +69,7 @@ class SealPlant:
                  sensor_dofs: Sequence[int], track_tau: float = 0.02,
                  divergence_limit: float = 0.01, newton_tol: float = 1e-10,
                  max_newton: int = 30) -> None:
+        self._kargs: tuple[Any, ...] | None = None  # see _kernel_args
         self.model = model
         system = model.system if isinstance(model, ReducedModel) else model
         self.system = system
@@ -275,13 +276,28 @@ class SealPlant:
     # ------------------------------------------------------------------ stepping
     def advance(self) -> int:
         """One control step with the commanded forces ``self.u_cmd`` (N); a status code."""
-        return int(_step_kernel(
-            *self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v, self.a,
-            self.theta, self.g, self.jac, self.jpiv, self.jrate,
-            self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act, self.u_cmd,
-            self.lag, *self.seal_args, self.newton_tol, self.max_newton, self.sens_rows,
-            self.divergence_limit, self.y, self.yd, self.ys, self.z, self.mu_track,
-            self.resid, self.stats, self.info))
+        args = self._kargs
+        if args is None:
+            args = self._kargs = self._kernel_args()
+        return int(_step_kernel(*args))
+
+    def _kernel_args(self) -> tuple[Any, ...]:
+        """The arguments of :func:`~dualrotor_gym.envs._kernels.step.env_step`: arrays
+        updated in place and values set per episode, gathered once (:meth:`__setattr__`
+        drops them whenever an attribute is set)."""
+        return (*self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v,
+                self.a, self.theta, self.g, self.jac, self.jpiv, self.jrate,
+                self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act,
+                self.u_cmd, self.lag, *self.seal_args, self.newton_tol, self.max_newton,
+                self.sens_rows, self.divergence_limit, self.y, self.yd, self.ys, self.z,
+                self.mu_track, self.resid, self.stats, self.info)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """Set an attribute; any but ``_kargs`` drops the gathered kernel arguments (the
+        state arrays are written in place, so stepping keeps them)."""
+        object.__setattr__(self, name, value)
+        if name != "_kargs":
+            object.__setattr__(self, "_kargs", None)
 
     def physical_state(self) -> tuple[Array, Array]:
         """Physical displacements and velocities now (m, rad; m/s, rad/s)."""

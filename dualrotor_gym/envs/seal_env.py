@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, SupportsFloat
+from typing import Any, SupportsFloat, cast
 
 import gymnasium as gym
 import numpy as np
@@ -18,6 +17,7 @@ from dualrotor_gym.dynamics.reduction import NModes
 from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.dynamics.seal_params import seal_choices
 from dualrotor_gym.envs._info import MUTABLE, copied, sum_terms
+from dualrotor_gym.envs._kernels import control as _ekc
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._modes import lowest_modes, modal_kick
 from dualrotor_gym.envs._pickle import env_getstate, env_setstate
@@ -38,7 +38,11 @@ from dualrotor_gym.fe.assembly import RotorSystem
 
 OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
 REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2
+_REWARD_SCALE2 = REWARD_SCALE ** 2
 _RESET_KEYS = {"k_s", "mu", "N0", "unbalance_scale", "perturbation"}
+_EMPTY = np.zeros(0)  # no noise / velocities / action in the observation (never written)
+_apply_action = cast(Callable[..., int], _ekc.apply_action)
+_observe_sensors = cast(Callable[..., None], _ekc.observe_sensors)
 
 
 class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
@@ -253,8 +257,6 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.action_space = spaces.Box(-1.0, 1.0, (n_a,), dtype=np.float32)
         self._act_shape = (n_a,)
         self._obs = np.zeros(len(lo), dtype=np.float32)
-        self._o_y = self._obs[:n_s]  # view: _observe writes the displacements through it
-        self._y_buf = np.zeros(n_s)
         self._speeds = np.array([1.0, 1.0])
         self._prev_action = np.zeros(n_a)
 
@@ -336,18 +338,14 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self._act_shape:
             raise ValueError(f"action must have shape {self._act_shape}, got {a.shape}")
-        vals = a.tolist()
-        if not all(map(math.isfinite, vals)):
-            raise ValueError(f"action must be finite, got {a}")
-        clipped = 0
-        if max(map(abs, vals)) > 1.0:
-            clipped = int(np.count_nonzero(np.abs(a) > 1.0))
-            a = np.clip(a, -1.0, 1.0)
         p = self.plant
-        np.multiply(a, self.force_limit, out=p.u_cmd)
+        # clipped into _prev_action, times force_limit into the plant's command
+        clipped = _apply_action(a, self.force_limit, self._prev_action, p.u_cmd)
+        if clipped < 0:
+            raise ValueError(f"action must be finite, got {a}")
+        a = self._prev_action
         code = p.advance()
         self.t += self.control_dt
-        self._prev_action[:] = a
         ok = code == _ek.OK
         terms = self._reward_terms(ok, a)
         if ok:
@@ -372,11 +370,11 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         """The reward terms of a step (``ok``: it ended with a finite state) with the
         applied action ``a``; the reward is their sum, in this order (see Rewards)."""
         w_ns, w_tot, w_eff = self.weights
-        eff = -w_eff * float(np.dot(a, a)) / a.size
+        eff = -w_eff * float(a.dot(a)) / a.size  # a.dot: np.dot's BLAS call, less overhead
         if ok:
-            ms_res, ms_y = self.plant.stats[:2].tolist()
-            ns = -w_ns * ms_res / REWARD_SCALE ** 2
-            tot = -w_tot * ms_y / REWARD_SCALE ** 2
+            ms_res, ms_y, _, _ = self.plant.stats.tolist()
+            ns = -w_ns * ms_res / _REWARD_SCALE2
+            tot = -w_tot * ms_y / _REWARD_SCALE2
         else:  # no finite state to score: the clearance's worth
             ns = -w_ns * (self.rub_clearance / REWARD_SCALE) ** 2
             tot = -w_tot * (self.rub_clearance / REWARD_SCALE) ** 2
@@ -385,24 +383,17 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def _observe(self) -> NDArray[np.float32]:
         p = self.plant
         n_s = p.y.size
-        o = self._obs
-        b = self.obs_bound
         noise = self.sensor_noise
-        y = np.multiply(p.y, 1.0 / OBS_SCALE, out=self._y_buf)
-        if noise:
-            y += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
-        np.maximum(np.minimum(y, b, out=y), -b, out=self._o_y)
-        i = n_s
-        if self.observe_velocity:
-            yd = p.yd * (1.0 / self.velocity_scale)
-            if noise:
-                yd += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
-            np.maximum(np.minimum(yd, b, out=yd), -b, out=o[i:i + n_s])
-            i += n_s
-        o[i:i + 2] = self._speeds
-        if self.observe_action:
-            o[i + 2:] = self._prev_action
-        return o.copy()
+        ny = nyd = _EMPTY
+        if noise:  # displacements, then velocities
+            ny = self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
+            if self.observe_velocity:
+                nyd = self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
+        _observe_sensors(p.y, p.yd if self.observe_velocity else _EMPTY, ny, nyd,
+                         1.0 / OBS_SCALE, 1.0 / self.velocity_scale, self.obs_bound,
+                         self._speeds, self._prev_action if self.observe_action else _EMPTY,
+                         self._obs)
+        return self._obs.copy()
 
     def _info(self, clipped: int, status: str, contact: str, code: int = _ek.OK
               ) -> dict[str, Any]:

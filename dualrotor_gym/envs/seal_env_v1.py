@@ -171,7 +171,6 @@ class DualRotorSealV1Env(DualRotorSealEnv):
             lo[2 * n_s:], hi[2 * n_s:] = -1.0, 1.0
             self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
             self._obs = np.zeros(n_obs, dtype=np.float32)
-            self._o_y = self._obs[:n_s]
 
     # ------------------------------------------------------------------ hooks
     def _reward_terms(self, ok: bool, a: NDArray[np.float64]) -> dict[str, float]:
