@@ -81,3 +81,33 @@ def step_stats(y: np.ndarray, res: np.ndarray, seal: np.ndarray, z0: float, r_s:
     pairs = y[: y.size // 2 * 2].reshape(-1, 2)
     return np.array([np.mean(res**2), np.mean(y**2), np.max(np.hypot(pairs[:, 0], pairs[:, 1])),
                      contact_state(seal, z0, r_s, face_sign, face_offset)])
+
+
+def apply_action(action: np.ndarray, force_limit: float) -> tuple[int, np.ndarray, np.ndarray]:
+    """A single env's action as the released step did it in NumPy: ``(n_clipped, a, u)``
+    with ``a`` the action (as float64) clipped to [-1, 1] and ``u = a * force_limit``;
+    ``n_clipped = -1`` (and ``a, u`` empty) if an entry is not finite."""
+    a = np.asarray(action, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        return -1, np.zeros(0), np.zeros(0)
+    clipped = int(np.count_nonzero(np.abs(a) > 1.0))
+    a = np.clip(a, -1.0, 1.0)
+    return clipped, a, a * force_limit
+
+
+def observe_sensors(y: np.ndarray, yd: np.ndarray | None, noise_y: np.ndarray | None,
+                    noise_yd: np.ndarray | None, y_gain: float, yd_gain: float, bound: float,
+                    speeds: np.ndarray, action: np.ndarray | None) -> np.ndarray:
+    """The v0 observation (float32): clipped scaled displacements (plus noise), optionally
+    the clipped scaled velocities (plus noise), the speeds, optionally the action."""
+    def scaled(x: np.ndarray, gain: float, noise: np.ndarray | None) -> np.ndarray:
+        x = x * gain
+        return np.clip(x if noise is None else x + noise, -bound, bound)
+
+    parts = [scaled(y, y_gain, noise_y)]
+    if yd is not None:
+        parts.append(scaled(yd, yd_gain, noise_yd))
+    parts.append(speeds)
+    if action is not None:
+        parts.append(action)
+    return np.concatenate(parts).astype(np.float32)

@@ -163,6 +163,27 @@ def test_parallel_and_serial_kernels_agree() -> None:
             np.testing.assert_array_equal(r1, r2)
 
 
+def test_even_blocks_give_every_rotor_the_same_bits() -> None:
+    """The claim behind the block sizes (envs._kernels.vector, docs/throughput.md): however
+    the batch is cut into blocks of an even number of rows (the last may be shorter), the
+    products give every rotor the same bits, so the partition (which depends on the batch
+    size and the thread count) never changes a number."""
+    n = 12
+    vec = DualRotorSealVectorEnv(n, parallel=False, k_s=(2e7, 6e7))
+    rng = np.random.default_rng(4)
+    acts = [rng.uniform(-1, 1, (n, 4)).astype(np.float32) for _ in range(15)]
+    runs = []
+    for bounds in ([0, 12], [0, 2, 4, 6, 8, 10, 12], [0, 4, 8, 12], [0, 8, 12], [0, 6, 12]):
+        vec.reset(seed=5)
+        vec._linear_operator()  # builds CT (and the default bounds) once; then override
+        vec._bounds = np.array(bounds, dtype=np.int64)
+        runs.append([vec.step(a)[:2] for a in acts] + [(vec._state["q"].copy(), None)])
+    for run in runs[1:]:
+        for (o1, r1), (o2, r2) in zip(runs[0], run, strict=True):
+            np.testing.assert_array_equal(o1, o2)
+            np.testing.assert_array_equal(r1, r2)
+
+
 @pytest.mark.parametrize("n_env,n_tasks", [(1, 1), (7, 1), (16, 1), (17, 1), (64, 1),
                                            (64, 2), (256, 16), (9, 4)])
 def test_block_bounds_cover_the_batch_in_even_blocks(n_env, n_tasks) -> None:

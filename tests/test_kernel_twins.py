@@ -19,6 +19,7 @@ from seal_reference import face_state
 
 from dualrotor_gym.dynamics.excitation import Unbalance, unbalance_force
 from dualrotor_gym.dynamics.seal_linear import _offset_matrix as offset_matrix_numpy
+from dualrotor_gym.envs._kernels import control as ekc
 from dualrotor_gym.envs._kernels import newton as enk
 from dualrotor_gym.envs._kernels import step as ek
 from dualrotor_gym.kernels import newmark as nk
@@ -74,6 +75,8 @@ TWINS = {
     "envs/_kernels/step.py:env_substeps": ENV_EQ_SIMULATE,
     "envs/_kernels/step.py:step_outputs": f"{HERE}::test_step_outputs",
     "envs/_kernels/step.py:substep_forces": f"{HERE}::test_substep_forces",
+    "envs/_kernels/control.py:apply_action": f"{HERE}::test_apply_action",
+    "envs/_kernels/control.py:observe_sensors": f"{HERE}::test_observe_sensors",
     "envs/_kernels/step.py:linear_part": ENV_EQ_SIMULATE,
     "envs/_kernels/step.py:newmark_predictor": f"{HERE}::test_newmark_predictor",
     "envs/_kernels/step.py:seal_substep": ENV_PARTIAL,
@@ -268,3 +271,45 @@ def test_track_orders_and_step_stats() -> None:
     np.testing.assert_allclose(z_k, z_ref, rtol=1e-12, atol=1e-22)
     np.testing.assert_allclose(stats, naive.step_stats(y, res, seal, 2.5e-4, 0.04, signs,
                                                        offsets), rtol=1e-14)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_apply_action(dtype) -> None:
+    """Clipping and scaling element-wise, the same single IEEE operations as NumPy's
+    ``clip`` and ``multiply`` (float32 widened exactly): bit for bit; a non-finite entry
+    writes nothing."""
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        act = (rng.uniform(-1.5, 1.5, 6) * rng.choice([1e-3, 1.0], 6)).astype(dtype)
+        a, u = np.full(6, 9.0), np.full(6, 9.0)
+        n = ekc.apply_action(act, 187.3, a, u)
+        n_ref, a_ref, u_ref = naive.apply_action(act, 187.3)
+        assert n == n_ref
+        np.testing.assert_array_equal(a, a_ref)
+        np.testing.assert_array_equal(u, u_ref)
+    for bad in (np.nan, np.inf, -np.inf):
+        a, u = np.full(3, 9.0), np.full(3, 9.0)
+        assert ekc.apply_action(np.array([0.5, bad, 2.0], dtype), 1.0, a, u) == -1
+        assert np.all(a == 9.0) and np.all(u == 9.0)
+
+
+@pytest.mark.parametrize("velocity, noise, action", [(False, False, False), (True, True, True),
+                                                     (True, False, False)])
+def test_observe_sensors(velocity: bool, noise: bool, action: bool) -> None:
+    """One multiply, one add and a clip per entry, then the float32 cast, as NumPy's
+    element-wise operations: bit for bit."""
+    rng = np.random.default_rng(7)
+    empty = np.zeros(0)
+    y, yd = rng.normal(size=4) * 2e-5, rng.normal(size=4) * 2e-2
+    ny, nyd = rng.normal(size=4) * 0.3, rng.normal(size=4) * 0.3
+    speeds, act = np.array([1.0, 0.97]), rng.uniform(-1, 1, 4)
+    n_obs = 4 * (2 if velocity else 1) + 2 + (4 if action else 0)
+    obs = np.full(n_obs, 7.0, np.float32)
+    ekc.observe_sensors(y, yd if velocity else empty, ny if noise else empty,
+                        nyd if noise else empty, 1e5, 88.6, 1.5, speeds,
+                        act if action else empty, obs)
+    ref = naive.observe_sensors(y, yd if velocity else None, ny if noise else None,
+                                nyd if noise else None, 1e5, 88.6, 1.5, speeds,
+                                act if action else None)
+    assert np.any(np.abs(y * 1e5) > 1.5)  # the clip is exercised
+    np.testing.assert_array_equal(obs, ref)

@@ -40,6 +40,7 @@ OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
 REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2
 _REWARD_SCALE2 = REWARD_SCALE ** 2
 _RESET_KEYS = {"k_s", "mu", "N0", "unbalance_scale", "perturbation"}
+_ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 _EMPTY = np.zeros(0)  # no noise / velocities / action in the observation (never written)
 _apply_action = cast(Callable[..., int], _ekc.apply_action)
 _observe_sensors = cast(Callable[..., None], _ekc.observe_sensors)
@@ -335,14 +336,16 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                                          dict[str, Any]]:
         if self._done:
             raise RuntimeError("call reset() before step() (the episode has ended)")
-        a = np.asarray(action, dtype=np.float64)
+        a = action  # float32 / float64 arrays as they are (the kernel widens exactly)
+        if type(a) is not np.ndarray or a.dtype not in _ACTION_DTYPES:
+            a = np.asarray(action, dtype=np.float64)
         if a.shape != self._act_shape:
             raise ValueError(f"action must have shape {self._act_shape}, got {a.shape}")
         p = self.plant
         # clipped into _prev_action, times force_limit into the plant's command
         clipped = _apply_action(a, self.force_limit, self._prev_action, p.u_cmd)
         if clipped < 0:
-            raise ValueError(f"action must be finite, got {a}")
+            raise ValueError(f"action must be finite, got {np.asarray(a, np.float64)}")
         a = self._prev_action
         code = p.advance()
         self.t += self.control_dt
