@@ -25,7 +25,11 @@ def copied(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.copy()
     if isinstance(value, dict):
-        return {k: copied(v) if isinstance(v, MUTABLE) else v for k, v in value.items()}
+        out = dict(value)  # the same keys in the same order; then the mutable values copied
+        for k, v in value.items():
+            if isinstance(v, MUTABLE):
+                out[k] = copied(v)
+        return out
     return value
 
 

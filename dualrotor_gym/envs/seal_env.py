@@ -407,11 +407,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 "clipped": clipped, "contact": contact,
                 "support_displacement_m": p.y.copy(),
                 "nonsync_residual_m": p.resid.copy(), "actuator_force_n": p.f_act.copy()}
-        ep = self.episode
-        info.update(ep)  # then copies of the mutable entries, in place (same key order)
-        for k, v in ep.items():
-            if isinstance(v, MUTABLE):
-                info[k] = copied(v)
+        for k, v in self.episode.items():  # copies of the mutable entries
+            info[k] = copied(v) if isinstance(v, MUTABLE) else v
         return info
 
     def render(self) -> NDArray[np.uint8] | None:
