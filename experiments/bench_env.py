@@ -16,6 +16,11 @@ from other processes; ``--repeat`` rounds, best and spread reported):
   smallest size where ``prange`` wins is the measured crossover;
 - the torch backend (``device="torch-cpu"``) at ``--torch-envs`` (GPU: not measured here,
   no accelerator on this machine);
+- the single env's step split into the plant's kernel call (``SealPlant.advance``) and the
+  rest (the env's Python, NumPy and the wrappers), us per step;
+- the vector env's block product ``X @ CT`` alone at 8-256 rows (GFLOP/s, one BLAS
+  thread) and the cost of entering ``threadpool_limits`` once (the figures behind the block
+  size, ``docs/throughput.md``);
 - the machine's dgemm rate: ``numpy.matmul`` of two 1000 x 1000 float64 matrices on one
   BLAS thread, the yardstick of the achieved GFLOP/s: a vector env step does ``n_sub``
   products of its ``(N, n_in) @ (n_in, n_out)`` linear operator, ``2 n_sub n_in n_out``
@@ -65,7 +70,69 @@ def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0) -> float:
     return n_steps / (time.perf_counter() - t0)
 
 
-def vector_rate(n_envs: int, n_steps: int, seed: int = 0, **kwargs: Any) -> dict[str, float]:
+def single_breakdown(env: gym.Env, n_steps: int, seed: int = 0) -> dict[str, float]:
+    """Wall time per step of the single env (us, after 200 warm-up steps, resets included)
+    and the part of it spent in the plant's kernel call (``SealPlant.advance``: the numba
+    dispatch and the control step), the rest being the env's Python, the wrappers and
+    NumPy."""
+    plant = env.unwrapped.plant  # type: ignore[attr-defined]
+    advance = plant.advance
+    spent = [0.0]
+
+    def timed() -> int:
+        t0 = time.perf_counter()
+        code = advance()
+        spent[0] += time.perf_counter() - t0
+        return int(code)
+
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(n_steps + 200)]
+    plant.advance = timed
+    try:
+        for i, a in enumerate(actions):
+            if i == 200:
+                spent[0], t0 = 0.0, time.perf_counter()
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+        total = time.perf_counter() - t0
+    finally:
+        del plant.advance
+    return {"step_us": 1e6 * total / n_steps, "kernel_us": 1e6 * spent[0] / n_steps}
+
+
+def product_rates(n_in: int, n_out: int, rows: tuple[int, ...] = (8, 16, 32, 64, 256),
+                  reps: int = 100) -> dict[int, float]:
+    """GFLOP/s of the vector env's block product ``X @ CT`` (``(rows, n_in) @ (n_in,
+    n_out)``; numpy's matmul on one BLAS thread, best thread CPU time of 3 runs of ``reps``
+    products; the kernel calls scipy's OpenBLAS from numba, the same dgemm kernels)."""
+    rng = np.random.default_rng(0)
+    ct = rng.standard_normal((n_in, n_out))
+    out: dict[int, float] = {}
+    for m in rows:
+        x, y = rng.standard_normal((m, n_in)), np.empty((m, n_out))
+        best = np.inf
+        for _ in range(3):
+            t0 = time.thread_time()
+            for _ in range(reps):
+                np.matmul(x, ct, out=y)
+            best = min(best, (time.thread_time() - t0) / reps)
+        out[m] = 2.0 * m * n_in * n_out / best / 1e9
+    return out
+
+
+def threadpool_limit_cost(reps: int = 200) -> float:
+    """Wall time (us) of entering and leaving ``threadpool_limits(1, "blas")`` once: what
+    limiting OpenBLAS's threads per step would cost the vector env."""
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        with threadpool_limits(1, user_api="blas"):
+            pass
+    return 1e6 * (time.perf_counter() - t0) / reps
+
+
+def vector_rate(n_envs: int, n_steps: int, seed: int = 0, **kwargs: Any) -> dict[str, Any]:
     """Env-steps per wall second of the native vector env, and its flops per env-step."""
     env = gym.make_vec(ID, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
     t0 = time.perf_counter()
@@ -84,7 +151,7 @@ def vector_rate(n_envs: int, n_steps: int, seed: int = 0, **kwargs: Any) -> dict
     flops = 2.0 * u.template.plant.n_sub * n_in * n_out  # type: ignore[attr-defined]
     env.close()
     return {"steps_per_s": 1.0 / t_step, "reset_s_per_env": t_reset,
-            "flops_per_env_step": flops}
+            "flops_per_env_step": flops, "ct_shape": (n_in, n_out)}
 
 
 def dgemm_rate(n: int = 1000, reps: int = 3) -> float:
@@ -126,6 +193,11 @@ def one_round(args: argparse.Namespace, envs: dict[str, gym.Env]) -> dict[str, f
         for n in args.torch_envs:
             r[f"torch_cpu_{n}"] = vector_rate(n, args.vec_steps, device="torch-cpu")[
                 "steps_per_s"]
+    b = single_breakdown(envs["single"], args.steps)
+    r["single_step_us"], r["single_kernel_us"] = b["step_us"], b["kernel_us"]
+    n_in, n_out = d["ct_shape"]
+    for m, rate in product_rates(int(n_in), int(n_out)).items():
+        r[f"product_{m}_gflops"] = rate
     r["pendulum_after"] = steps_per_second(envs["pendulum"], args.steps)
     return r
 
@@ -140,7 +212,8 @@ def summarise(rounds: list[dict[str, float]]) -> dict[str, Any]:
         vals = [r[key] for r in rounds]
         e: dict[str, Any] = {"best": max(vals), "min": min(vals)}
         if key not in ("dgemm_gflops", "flops_per_env_step", "reset_s_per_env",
-                       "pendulum", "pendulum_after"):
+                       "pendulum", "pendulum_after", "single_step_us", "single_kernel_us"
+                       ) and not key.startswith("product_"):
             ratios = [v / p for v, p in zip(vals, pend, strict=True)]
             e["x_pendulum"] = [min(ratios), max(ratios)]
             if key.startswith(("vec", "torch")):
@@ -190,6 +263,13 @@ def report(s: dict[str, Any], args: argparse.Namespace) -> None:
     for k in (k for k in s if k.startswith("torch")):
         row(f"torch backend, CPU ({k.split('_')[-1]} envs)", k)
     print("torch backend, GPU: not measured (no accelerator on this machine)")
+    st, ke = s["single_step_us"], s["single_kernel_us"]
+    print(f"single env step {st['min']:.0f}-{st['best']:.0f} us, of which the plant's kernel "
+          f"call (SealPlant.advance) {ke['min']:.0f}-{ke['best']:.0f} us")
+    prods = sorted((int(k.split("_")[1]), s[k]) for k in s if k.startswith("product_"))
+    print("block product X @ CT alone (1 BLAS thread, thread CPU time), GFLOP/s: " + ", ".join(
+        f"{m} rows {e['min']:.1f}-{e['best']:.1f}" for m, e in prods))
+    print(f"threadpool_limits(1) entered and left once: {s['threadpool_limit_us']:.0f} us")
     c = crossover(s, args.vec_envs)
     where = f"none up to {max(args.vec_envs)}" if c is None else str(c)
     print(f"parallel/serial crossover: {where} envs (smallest size where prange was faster)")
@@ -217,6 +297,7 @@ def main() -> None:
         rounds = [one_round(args, envs) for _ in range(args.repeat)]
     s = summarise(rounds)
     s["crossover_envs"] = crossover(s, args.vec_envs)
+    s["threadpool_limit_us"] = threadpool_limit_cost()
     if args.json:
         print(json.dumps({"summary": s, "rounds": rounds}))
         return

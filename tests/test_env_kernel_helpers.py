@@ -177,3 +177,37 @@ def test_batched_kernel_refuses_bad_block_bounds(bounds) -> None:
     with pytest.raises(ValueError, match="block bounds"):
         vec.step(np.zeros((5, 4)))
     np.testing.assert_array_equal(vec._state["q"], q)
+
+
+def _plant_after(steps: int, replace_q: bool) -> tuple[np.ndarray, ...]:
+    """A seal env's plant after ``steps`` control steps with fixed random forces, through
+    the packed kernel call or (``replace_q``: ``plant.q`` rebound to a copy, which the
+    plant must notice) the unpacked one; its state arrays afterwards."""
+    from dualrotor_gym.envs.seal_env import DualRotorSealEnv
+
+    env = DualRotorSealEnv(k_s=4e7)
+    env.reset(seed=3)
+    p = env.plant
+    if replace_q:
+        p.q = p.q.copy()
+    rng = np.random.default_rng(8)
+    for _ in range(steps):
+        p.u_cmd[:] = rng.uniform(-200.0, 200.0, p.u_cmd.size)
+        assert p.advance() == ek.OK
+    assert (p._kargs[0] is ek.env_step_packed) != replace_q  # the path meant
+    return tuple(getattr(p, k).copy() for k in (*ek.PACKED, "jpiv"))
+
+
+def test_packed_state_kernel_equals_env_step_bit_for_bit() -> None:
+    """env_step_packed slices its buffer into env_step's arrays: the same arithmetic on the
+    same values, so every state array agrees to the bit with the unpacked call (which the
+    plant falls back to when a state attribute no longer is a view of its buffer)."""
+    for a, b in zip(_plant_after(30, False), _plant_after(30, True), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_packed_state_buffer_of_the_wrong_size_is_refused() -> None:
+    from dualrotor_gym.envs.plant import packed_views
+
+    with pytest.raises(ValueError, match="state buffer"):
+        packed_views(np.zeros(ek.packed_size(10, 4, 4) + 1), 10, 4, 4)

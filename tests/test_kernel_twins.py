@@ -82,6 +82,10 @@ TWINS = {
     "envs/_kernels/step.py:seal_substep": ENV_PARTIAL,
     "envs/_kernels/step.py:track_orders": f"{HERE}::test_track_orders_and_step_stats",
     "envs/_kernels/step.py:env_step": ENV_EQ_SIMULATE,
+    "envs/_kernels/step.py:env_step_packed":
+        "tests/test_env_kernel_helpers.py::test_packed_state_kernel_equals_env_step_bit_for_bit",
+    "envs/_kernels/step.py:packed_size":
+        "tests/test_env_kernel_helpers.py::test_packed_state_buffer_of_the_wrong_size_is_refused",
     "envs/_kernels/step.py:step_stats": f"{HERE}::test_track_orders_and_step_stats",
     "envs/_kernels/vector.py:_check_operator":
         "tests/test_env_kernel_helpers.py::test_batched_kernel_refuses_an_operator_of_other_sizes",

@@ -29,6 +29,7 @@ from dualrotor_gym.fe.assembly import RotorSystem
 
 Array = NDArray[np.float64]
 _step_kernel = cast(Callable[..., int], _ek.env_step)
+_packed_kernel = cast(Callable[..., int], _ek.env_step_packed)
 STATUS = {_ek.OK: "ok", _ek.NON_FINITE: "non-finite state",
           _ek.NO_CONVERGENCE: "Newton did not converge", _ek.DIVERGED: "divergence_limit"}
 CONTACT = ("full", "partial", "lost")
@@ -37,6 +38,24 @@ CACHE_SIZE = 64  # remembered growth rates / harmonic responses per plant (SealP
 
 def _f64(x: Any) -> Array:
     return np.array(x, dtype=np.float64, order="C")
+
+
+def packed_views(buf: Array, n: int, n_act: int, n_s: int) -> dict[str, Array]:
+    """The plant's float state arrays as views of ``buf`` (``packed_size(n, n_act, n_s)``
+    entries), in :data:`~dualrotor_gym.envs._kernels.step.PACKED`'s order and shapes:
+    what :func:`~dualrotor_gym.envs._kernels.step.env_step_packed` slices off it."""
+    shapes = {"q": (n,), "v": (n,), "a": (n,), "theta": (2,), "g": (2, 8),
+              "jac": (2, 8, 8), "jrate": (1,), "f_act": (n_act,), "u_cmd": (n_act,),
+              "y": (n_s,), "yd": (n_s,), "ys": (8,), "z": (2, n_s, 2), "resid": (n_s,),
+              "stats": (4,), "info": (1,)}
+    out, o = {}, 0
+    for k in _ek.PACKED:
+        size = int(np.prod(shapes[k]))
+        out[k] = buf[o:o + size].reshape(shapes[k])
+        o += size
+    if o != buf.size:
+        raise ValueError(f"state buffer of {buf.size} entries, {o} needed")
+    return out
 
 
 class SealPlant:
@@ -69,7 +88,7 @@ class SealPlant:
                  sensor_dofs: Sequence[int], track_tau: float = 0.02,
                  divergence_limit: float = 0.01, newton_tol: float = 1e-10,
                  max_newton: int = 30) -> None:
-        self._kargs: tuple[Any, ...] | None = None  # see _kernel_args
+        self._kargs: tuple[Callable[..., int], tuple[Any, ...]] | None = None  # _kernel_call
         self.model = model
         system = model.system if isinstance(model, ReducedModel) else model
         self.system = system
@@ -104,18 +123,18 @@ class SealPlant:
         self.newton_tol, self.max_newton = float(newton_tol), int(max_newton)
         n_s = len(sensor_dofs)
         self.mu_track = 2.0 / (float(track_tau) / (h * self.n_sub))
-        # state (allocated once; reset() fills it)
-        self.q, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
-        self.theta, self.g = np.zeros(2), np.zeros((2, 8))
-        # Newton's Jacobian cache, kept between steps (envs._kernels.newton.seal_newton)
-        self.jac, self.jpiv, self.jrate = _enk.jacobian_cache()
-        self.f_act = np.zeros(len(actuator_dofs))
-        self.u_cmd = np.zeros(len(actuator_dofs))
-        self.y, self.yd, self.ys = np.zeros(n_s), np.zeros(n_s), np.zeros(8)
-        self.z = np.zeros((2, n_s, 2))  # tracker phasors [rotor, channel, (re, im)]
-        self.resid = np.zeros(n_s)
-        self.info = np.zeros(1)
-        self.stats = np.zeros(4)  # see envs._kernels.step.env_step
+        # state (allocated once; reset() fills it): q, v, a, theta, g (seal loads), Newton's
+        # Jacobian cache jac / jpiv / jrate (envs._kernels.newton.seal_newton), f_act,
+        # u_cmd, y, yd, ys, z (tracker phasors [rotor, channel, (re, im)]), resid, stats
+        # (see envs._kernels.step.env_step), info: the float ones views of one buffer
+        self._packed = np.zeros(_ek.packed_size(n, len(actuator_dofs), n_s))
+        self._views = w = packed_views(self._packed, n, len(actuator_dofs), n_s)
+        self.q, self.v, self.a, self.theta, self.g = w["q"], w["v"], w["a"], w["theta"], w["g"]
+        self.jac, self.jrate, self.f_act, self.u_cmd = w["jac"], w["jrate"], w["f_act"], w["u_cmd"]
+        self.y, self.yd, self.ys, self.z = w["y"], w["yd"], w["ys"], w["z"]
+        self.resid, self.stats, self.info = w["resid"], w["stats"], w["info"]
+        jac, self.jpiv, jrate = _enk.jacobian_cache()
+        self.jac[...], self.jrate[...] = jac, jrate
         self.lag = 1.0
         self._cache: dict[tuple[Any, ...], Any] = {}
         self._unb_dofs: NDArray[np.intp] | None = None  # of the matrices set_unbalance made
@@ -276,21 +295,29 @@ class SealPlant:
     # ------------------------------------------------------------------ stepping
     def advance(self) -> int:
         """One control step with the commanded forces ``self.u_cmd`` (N); a status code."""
-        args = self._kargs
-        if args is None:
-            args = self._kargs = self._kernel_args()
-        return int(_step_kernel(*args))
+        call = self._kargs
+        if call is None:
+            call = self._kargs = self._kernel_call()
+        return int(call[0](*call[1]))
 
-    def _kernel_args(self) -> tuple[Any, ...]:
-        """The arguments of :func:`~dualrotor_gym.envs._kernels.step.env_step`: arrays
-        updated in place and values set per episode, gathered once (:meth:`__setattr__`
-        drops them whenever an attribute is set)."""
-        return (*self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v,
-                self.a, self.theta, self.g, self.jac, self.jpiv, self.jrate,
-                self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act,
-                self.u_cmd, self.lag, *self.seal_args, self.newton_tol, self.max_newton,
-                self.sens_rows, self.divergence_limit, self.y, self.yd, self.ys, self.z,
-                self.mu_track, self.resid, self.stats, self.info)
+    def _kernel_call(self) -> tuple[Callable[..., int], tuple[Any, ...]]:
+        """The kernel and its arguments, gathered once (:meth:`__setattr__` drops them
+        whenever an attribute is set): :func:`~dualrotor_gym.envs._kernels.step.
+        env_step_packed` with the state buffer while the state attributes are its views
+        (always, unless one was replaced), else :func:`~dualrotor_gym.envs._kernels.step.
+        env_step` with the attributes."""
+        common = (self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor)
+        if all(getattr(self, k) is v for k, v in self._views.items()):
+            return _packed_kernel, (*self.kernel_matrices(), self.sens_rows, self._packed,
+                                    self.jpiv, self.dt, self.w[0], self.w[1], *common,
+                                    self.lag, *self.seal_args, self.newton_tol,
+                                    self.max_newton, self.divergence_limit, self.mu_track)
+        return _step_kernel, (
+            *self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v, self.a,
+            self.theta, self.g, self.jac, self.jpiv, self.jrate, *common, self.f_act,
+            self.u_cmd, self.lag, *self.seal_args, self.newton_tol, self.max_newton,
+            self.sens_rows, self.divergence_limit, self.y, self.yd, self.ys, self.z,
+            self.mu_track, self.resid, self.stats, self.info)
 
     def __setattr__(self, name: str, value: Any) -> None:
         """Set an attribute; any but ``_kargs`` drops the gathered kernel arguments (the

@@ -66,9 +66,10 @@ from dualrotor_gym.kernels.newmark import (
     OK,
 )
 
-__all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "env_step",
-           "env_substeps", "linear_part", "newmark_predictor", "seal_substep", "step_outputs",
-           "step_stats", "substep_forces", "track_orders"]
+__all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "PACKED",
+           "env_step", "env_step_packed", "env_substeps", "linear_part", "newmark_predictor",
+           "packed_size", "seal_substep", "step_outputs", "step_stats", "substep_forces",
+           "track_orders"]
 
 
 @njit(cache=True)
@@ -333,3 +334,61 @@ def step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign,
     stats[1] = s_y / n_s
     stats[2] = amp
     stats[3] = contact_state(out_seal, z0, r_s, face_sign, face_offset)
+
+
+#: the float state arrays of :func:`env_step`, in the order :func:`env_step_packed` finds
+#: them in its buffer (shapes: n, n, n, 2, (2, 8), (2, 8, 8), 1, n_act, n_act, n_s, n_s, 8,
+#: (2, n_s, 2), n_s, 4, 1)
+PACKED = ("q", "v", "a", "theta", "g", "jac", "jrate", "f_act", "u_cmd", "y", "yd", "ys",
+          "z", "resid", "stats", "info")
+
+
+@njit(cache=True)
+def packed_size(n, n_act, n_s):
+    """Entries of :func:`env_step_packed`'s state buffer."""
+    return 3 * n + 2 + 16 + 128 + 1 + 2 * n_act + 2 * n_s + 8 + 4 * n_s + n_s + 4 + 1
+
+
+@njit(cache=True)
+def env_step_packed(
+    JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, sens_rows, state, jpiv, h, w_lp, w_hp, n_sub,
+    unb_mag, unb_phase, unb_rotor, lag,
+    k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+    newton_tol, max_newton, divergence_limit, mu_track,
+):
+    """:func:`env_step` with its float state arrays as consecutive views of one buffer
+    ``state`` (``packed_size(n, n_act, n_s)``, the arrays of :data:`PACKED` in that order):
+    the same call with 15 fewer arrays to pass from Python (each costs the dispatcher a type
+    check and a conversion); the same arithmetic on the same values."""
+    n = JiM.shape[0]
+    n_act = ZaT.shape[0]
+    n_s = sens_rows.shape[0]
+    if state.shape[0] != packed_size(n, n_act, n_s):
+        raise ValueError("state buffer of the wrong size")
+    q = state[:n]
+    v = state[n:2 * n]
+    a = state[2 * n:3 * n]
+    o = 3 * n
+    theta = state[o:o + 2]
+    g = state[o + 2:o + 18].reshape((2, 8))
+    jac = state[o + 18:o + 146].reshape((2, 8, 8))
+    jrate = state[o + 146:o + 147]
+    o += 147
+    f_act = state[o:o + n_act]
+    u_cmd = state[o + n_act:o + 2 * n_act]
+    o += 2 * n_act
+    y = state[o:o + n_s]
+    yd = state[o + n_s:o + 2 * n_s]
+    ys = state[o + 2 * n_s:o + 2 * n_s + 8]
+    o += 2 * n_s + 8
+    z = state[o:o + 4 * n_s].reshape((2, n_s, 2))
+    resid = state[o + 4 * n_s:o + 5 * n_s]
+    o += 5 * n_s
+    stats = state[o:o + 4]
+    info = state[o + 4:o + 5]
+    return env_step(
+        JiM, JiD, ZuxT, ZuyT, ZaT, ZT, TsZ, TsT, h, w_lp, w_hp, q, v, a, theta, g, jac, jpiv,
+        jrate, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
+        k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+        newton_tol, max_newton, sens_rows, divergence_limit, y, yd, ys, z, mu_track, resid,
+        stats, info)
