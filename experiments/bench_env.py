@@ -46,7 +46,7 @@ from typing import Any
 import gymnasium as gym
 import numba
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController, threadpool_limits
 
 import dualrotor_gym  # noqa: F401  (registers DualRotorSeal-v0)
 
@@ -122,14 +122,21 @@ def product_rates(n_in: int, n_out: int, rows: tuple[int, ...] = (8, 16, 32, 64,
     return out
 
 
-def threadpool_limit_cost(reps: int = 200) -> float:
-    """Wall time (us) of entering and leaving ``threadpool_limits(1, "blas")`` once: what
-    limiting OpenBLAS's threads per step would cost the vector env."""
-    t0 = time.perf_counter()
-    for _ in range(reps):
-        with threadpool_limits(1, user_api="blas"):
-            pass
-    return 1e6 * (time.perf_counter() - t0) / reps
+def threadpool_limit_cost(reps: int = 200) -> dict[str, float]:
+    """Wall time (us) of limiting the BLAS threads to 1 and restoring them once: what doing
+    it per step would cost the vector env, with a ``ThreadpoolController`` made once
+    (``controller``: its ``limit``) and through ``threadpool_limits`` (``function``, which
+    looks up the loaded libraries every time)."""
+    controller = ThreadpoolController()
+    out = {}
+    for name, make in (("controller", lambda: controller.limit(limits=1, user_api="blas")),
+                       ("function", lambda: threadpool_limits(1, user_api="blas"))):
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            with make():
+                pass
+        out[name] = 1e6 * (time.perf_counter() - t0) / reps
+    return out
 
 
 def vector_rate(n_envs: int, n_steps: int, seed: int = 0, **kwargs: Any) -> dict[str, Any]:
@@ -269,7 +276,9 @@ def report(s: dict[str, Any], args: argparse.Namespace) -> None:
     prods = sorted((int(k.split("_")[1]), s[k]) for k in s if k.startswith("product_"))
     print("block product X @ CT alone (1 BLAS thread, thread CPU time), GFLOP/s: " + ", ".join(
         f"{m} rows {e['min']:.1f}-{e['best']:.1f}" for m, e in prods))
-    print(f"threadpool_limits(1) entered and left once: {s['threadpool_limit_us']:.0f} us")
+    tl = s["threadpool_limit_us"]
+    print(f"BLAS threads limited to 1 and restored once: {tl['controller']:.0f} us with a "
+          f"ThreadpoolController made once, {tl['function']:.0f} us by threadpool_limits")
     c = crossover(s, args.vec_envs)
     where = f"none up to {max(args.vec_envs)}" if c is None else str(c)
     print(f"parallel/serial crossover: {where} envs (smallest size where prange was faster)")
