@@ -304,10 +304,11 @@ class SealPlant:
         """The kernel and its arguments, gathered once (:meth:`__setattr__` drops them
         whenever an attribute is set): :func:`~dualrotor_gym.envs._kernels.step.
         env_step_packed` with the state buffer while the state attributes are its views
-        (always, unless one was replaced), else :func:`~dualrotor_gym.envs._kernels.step.
-        env_step` with the attributes."""
+        (always, unless one was replaced by another array), else
+        :func:`~dualrotor_gym.envs._kernels.step.env_step` with the attributes."""
         common = (self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor)
-        if all(getattr(self, k) is v for k, v in self._views.items()):
+        buf = self._packed
+        if all(getattr(self, k) is v and v.base is buf for k, v in self._views.items()):
             return _packed_kernel, (*self.kernel_matrices(), self.sens_rows, self._packed,
                                     self.jpiv, self.dt, self.w[0], self.w[1], *common,
                                     self.lag, *self.seal_args, self.newton_tol,
