@@ -211,4 +211,3 @@ def test_packed_state_buffer_of_the_wrong_size_is_refused() -> None:
 
     with pytest.raises(ValueError, match="state buffer"):
         packed_views(np.zeros(ek.packed_size(10, 4, 4) + 1), 10, 4, 4)
-
