@@ -382,7 +382,7 @@ def seal_load_kernel(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
     (or, with ``n_uniform == 0``, the adaptive rule described by gl_x, gl_w: see
     :func:`_face_any`).
     """
-    dummy = np.empty((1, 1))
+    dummy = out[:1].reshape((1, 1))  # never touched (want_jac False): no allocation
     _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral, gl_x, gl_w,
                n_uniform, out, dummy, dummy, False)
 
