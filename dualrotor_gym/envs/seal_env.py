@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, SupportsFloat
+from typing import Any, SupportsFloat, cast
 
 import gymnasium as gym
 import numpy as np
@@ -18,8 +17,10 @@ from dualrotor_gym.dynamics.reduction import NModes
 from dualrotor_gym.dynamics.seal import SealParams
 from dualrotor_gym.dynamics.seal_params import seal_choices
 from dualrotor_gym.envs._info import MUTABLE, copied, sum_terms
+from dualrotor_gym.envs._kernels import control as _ekc
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._modes import lowest_modes, modal_kick
+from dualrotor_gym.envs._pickle import env_getstate, env_setstate
 from dualrotor_gym.envs._rotor import env_rotor
 from dualrotor_gym.envs.params import (
     Value,
@@ -37,7 +38,12 @@ from dualrotor_gym.fe.assembly import RotorSystem
 
 OBS_SCALE = 1e-5  # m: observed displacements are x / OBS_SCALE
 REWARD_SCALE = 1e-6  # m: reward terms use (x / REWARD_SCALE)**2
+_REWARD_SCALE2 = REWARD_SCALE ** 2
 _RESET_KEYS = {"k_s", "mu", "N0", "unbalance_scale", "perturbation"}
+_ACTION_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
+_EMPTY = np.zeros(0)  # no noise / velocities / action in the observation (never written)
+_apply_action = cast(Callable[..., int], _ekc.apply_action)
+_observe_sensors = cast(Callable[..., None], _ekc.observe_sensors)
 
 
 class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
@@ -252,8 +258,6 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.action_space = spaces.Box(-1.0, 1.0, (n_a,), dtype=np.float32)
         self._act_shape = (n_a,)
         self._obs = np.zeros(len(lo), dtype=np.float32)
-        self._o_y = self._obs[:n_s]  # view: _observe writes the displacements through it
-        self._y_buf = np.zeros(n_s)
         self._speeds = np.array([1.0, 1.0])
         self._prev_action = np.zeros(n_a)
 
@@ -272,27 +276,11 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle everything but the derived matrices (rebuilt on loading) and the window
-        (a new one opens on loading)."""
-        state = self.__dict__.copy()
-        state.pop("_viewer")
-        state.pop("_o_y")  # a view of _obs: made again on loading
-        plant = state.pop("plant")
-        state["_plant_state"] = {k: getattr(plant, k).copy() for k in _PLANT_STATE}
-        state["_plant_episode"] = (plant.unbalance, getattr(plant, "params", None))
-        return state
+        (a new one opens on loading): :mod:`dualrotor_gym.envs._pickle`."""
+        return env_getstate(self)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        saved, (unb, params) = state.pop("_plant_state"), state.pop("_plant_episode")
-        self.__dict__.update(state)
-        self._o_y = self._obs[:self._y_buf.size]
-        self._build_plant()
-        self.plant.set_unbalance(unb)
-        if params is not None:
-            self.plant.set_seal(params)
-        for k, val in saved.items():
-            getattr(self.plant, k)[...] = val
-        self._viewer = None
-        self._open_viewer()
+        env_setstate(self, state)
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -348,21 +336,19 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                                          dict[str, Any]]:
         if self._done:
             raise RuntimeError("call reset() before step() (the episode has ended)")
-        a = np.asarray(action, dtype=np.float64)
+        a = action  # float32 / float64 arrays as they are (the kernel widens exactly)
+        if type(a) is not np.ndarray or a.dtype not in _ACTION_DTYPES:
+            a = np.asarray(action, dtype=np.float64)
         if a.shape != self._act_shape:
             raise ValueError(f"action must have shape {self._act_shape}, got {a.shape}")
-        vals = a.tolist()
-        if not all(map(math.isfinite, vals)):
-            raise ValueError(f"action must be finite, got {a}")
-        clipped = 0
-        if max(map(abs, vals)) > 1.0:
-            clipped = int(np.count_nonzero(np.abs(a) > 1.0))
-            a = np.clip(a, -1.0, 1.0)
         p = self.plant
-        np.multiply(a, self.force_limit, out=p.u_cmd)
+        # clipped into _prev_action, times force_limit into the plant's command
+        clipped = _apply_action(a, self.force_limit, self._prev_action, p.u_cmd)
+        if clipped < 0:
+            raise ValueError(f"action must be finite, got {np.asarray(a, np.float64)}")
+        a = self._prev_action
         code = p.advance()
         self.t += self.control_dt
-        self._prev_action[:] = a
         ok = code == _ek.OK
         terms = self._reward_terms(ok, a)
         if ok:
@@ -387,11 +373,11 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         """The reward terms of a step (``ok``: it ended with a finite state) with the
         applied action ``a``; the reward is their sum, in this order (see Rewards)."""
         w_ns, w_tot, w_eff = self.weights
-        eff = -w_eff * float(np.dot(a, a)) / a.size
+        eff = -w_eff * float(a.dot(a)) / a.size  # a.dot: np.dot's BLAS call, less overhead
         if ok:
-            ms_res, ms_y = self.plant.stats[:2].tolist()
-            ns = -w_ns * ms_res / REWARD_SCALE ** 2
-            tot = -w_tot * ms_y / REWARD_SCALE ** 2
+            ms_res, ms_y, _, _ = self.plant.stats.tolist()
+            ns = -w_ns * ms_res / _REWARD_SCALE2
+            tot = -w_tot * ms_y / _REWARD_SCALE2
         else:  # no finite state to score: the clearance's worth
             ns = -w_ns * (self.rub_clearance / REWARD_SCALE) ** 2
             tot = -w_tot * (self.rub_clearance / REWARD_SCALE) ** 2
@@ -400,24 +386,17 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def _observe(self) -> NDArray[np.float32]:
         p = self.plant
         n_s = p.y.size
-        o = self._obs
-        b = self.obs_bound
         noise = self.sensor_noise
-        y = np.multiply(p.y, 1.0 / OBS_SCALE, out=self._y_buf)
-        if noise:
-            y += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
-        np.maximum(np.minimum(y, b, out=y), -b, out=self._o_y)
-        i = n_s
-        if self.observe_velocity:
-            yd = p.yd * (1.0 / self.velocity_scale)
-            if noise:
-                yd += self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
-            np.maximum(np.minimum(yd, b, out=yd), -b, out=o[i:i + n_s])
-            i += n_s
-        o[i:i + 2] = self._speeds
-        if self.observe_action:
-            o[i + 2:] = self._prev_action
-        return o.copy()
+        ny = nyd = _EMPTY
+        if noise:  # displacements, then velocities
+            ny = self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
+            if self.observe_velocity:
+                nyd = self.np_random.normal(0.0, noise / OBS_SCALE, n_s)
+        _observe_sensors(p.y, p.yd if self.observe_velocity else _EMPTY, ny, nyd,
+                         1.0 / OBS_SCALE, 1.0 / self.velocity_scale, self.obs_bound,
+                         self._speeds, self._prev_action if self.observe_action else _EMPTY,
+                         self._obs)
+        return self._obs.copy()
 
     def _info(self, clipped: int, status: str, contact: str, code: int = _ek.OK
               ) -> dict[str, Any]:
@@ -428,11 +407,8 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 "clipped": clipped, "contact": contact,
                 "support_displacement_m": p.y.copy(),
                 "nonsync_residual_m": p.resid.copy(), "actuator_force_n": p.f_act.copy()}
-        ep = self.episode
-        info.update(ep)  # then copies of the mutable entries, in place (same key order)
-        for k, v in ep.items():
-            if isinstance(v, MUTABLE):
-                info[k] = copied(v)
+        for k, v in self.episode.items():  # copies of the mutable entries
+            info[k] = copied(v) if isinstance(v, MUTABLE) else v
         return info
 
     def render(self) -> NDArray[np.uint8] | None:
@@ -451,6 +427,3 @@ class DualRotorSealEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._viewer.close()
         super().close()
 
-
-_PLANT_STATE = ("q", "v", "a", "theta", "g", "jac", "jpiv", "jrate", "f_act", "u_cmd", "y", "yd",
-                "ys", "z", "resid")
