@@ -111,10 +111,10 @@ class PPOConfig:
         Torch device (default ``"cpu"``).
     use_sde : bool
         Generalised state-dependent exploration (SB3's gSDE, Raffin et al. 2022; default
-        True; v0: False): the exploration noise is the policy's last latent features times a random
-        matrix of std ``exp(log_std_init)``, resampled every ``sde_sample_freq`` steps, so
-        it shrinks with the residual the policy observes instead of forcing the rotor at a
-        fixed level.
+        True; v0: False): the exploration noise is the policy's last latent features times
+        a random matrix of std ``exp(log_std_init)``, resampled every ``sde_sample_freq``
+        steps; for a linear policy the features are the observation, so the noise shrinks
+        with the residual instead of forcing the rotor at a fixed level.
     sde_sample_freq : int
         Steps between new gSDE noise matrices (-1, the default: once per rollout), >= -1,
         != 0.

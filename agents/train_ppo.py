@@ -31,17 +31,17 @@ stable and unstable seals; policies trained on the default case alone made stabl
 unstable), 500k env steps, a *linear* policy (``net_arch`` ``()``: the memoryless output
 feedback the static reference shows suffices) with gSDE exploration (``use_sde``: the noise
 is the observed residual times a random gain, so it shrinks as the residual does; a
-fixed-std Gaussian's 2.2 N forcing held the residual at a floor where stabilising further
-earned nothing, and every policy trained so ended with a growing residual),
-``action_scale`` 1 with ``log_std_init`` -4.5, Adam step 1e-3 decaying linearly to 0 (3e-4
-reached the needed gains too slowly, a constant 1e-3 learnt and then unlearnt, 3e-3
-diverged into rubbing policies), no running observation normalisation (the env's residuals
-are O(1) already; running statistics drift as the rotor quietens), rewards normalised, 16
-envs x 256 steps per update, 10 epochs, gamma 0.995 (horizon ~0.1 s, six periods of the 59
-Hz mode), GAE lambda 0.95. ``DualRotorSeal-v0``: the defaults before v1 (train-split
-friction, k_s up to the unstable case, perturbations 1e-7 .. 1e-6 m, velocities observed,
-``action_scale`` 0.1, an MLP (64, 64) without gSDE, ...); the shipped v0 policy's
-``config.json`` holds its own.
+fixed-std Gaussian's 2.2 N forcing raises the residual's floor threefold around the static
+gain, ``experiments/v1_exploration_floor.py``, and every policy trained with it ended with
+a growing residual), ``action_scale`` 1 with ``log_std_init`` -4.5, Adam step 1e-3 decaying
+linearly to 0 (3e-4 reached the needed gains too slowly, a constant 1e-3 learnt and then
+unlearnt, 3e-3 diverged into rubbing policies), no running observation normalisation (the
+env's residuals are O(1) already; running statistics drift as the rotor quietens), rewards
+normalised, 16 envs x 256 steps per update, 10 epochs, gamma 0.995 (horizon ~0.1 s, six
+periods of the 59 Hz mode), GAE lambda 0.95. ``DualRotorSeal-v0``: the defaults before v1
+(train-split friction, k_s up to the unstable case, perturbations 1e-7 .. 1e-6 m,
+velocities observed, ``action_scale`` 0.1, an MLP (64, 64) without gSDE, ...); the shipped
+v0 policy's ``config.json`` holds its own.
 
 Seeds: ``seed`` seeds SB3 (Python, NumPy, torch, the action space) and the envs (env ``i``
 gets ``seed + i`` at the first reset). On CPU with one torch thread two runs with the same
