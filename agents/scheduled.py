@@ -157,6 +157,7 @@ class ScheduledLQGAgent(_ScheduledDampers):
             a[r] = np.clip(-(z_new[r] @ dg.K.T), -1.0, 1.0)
         return a, (z_new, a, k + 1)
 
+
 class ScheduledVelocityAgent(_ScheduledDampers):
     """Ramp schedule + collocated velocity feedback whose damping follows the speed.
 
