@@ -54,7 +54,12 @@ TWINS = {
     "kernels/seal.py:seal_jacobian_kernel":
         "tests/test_seal.py::test_analytic_jacobian_matches_finite_differences",
     "kernels/seal.py:_face_any": ADAPTIVE_TWIN,
+    "kernels/seal.py:_face_adaptive": ADAPTIVE_TWIN,
+    "kernels/seal.py:needs_scratch": SEAL_TWIN,
+    "kernels/seal.py:_scratch": SEAL_TWIN,
     "kernels/seal_adaptive.py:adaptive_rule":
+        "tests/test_seal_adaptive.py::test_adaptive_rule_covers_the_contact_arc",
+    "kernels/seal_adaptive.py:adaptive_rule_into":
         "tests/test_seal_adaptive.py::test_adaptive_rule_covers_the_contact_arc",
     "kernels/seal_adaptive.py:_gk15_error": ADAPTIVE_TWIN,
     "kernels/seal_adaptive.py:_sample": ADAPTIVE_TWIN,
@@ -90,6 +95,9 @@ TWINS = {
     "envs/_kernels/vector.py:_check_operator":
         "tests/test_env_kernel_helpers.py::test_batched_kernel_refuses_an_operator_of_other_sizes",
     "envs/_kernels/vector.py:_block": VEC_EQ_SINGLE,
+    "envs/_kernels/vector.py:_block_inputs": VEC_EQ_SINGLE,
+    "envs/_kernels/vector.py:_block_seal": VEC_EQ_SINGLE,
+    "envs/_kernels/vector.py:_block_close": VEC_EQ_SINGLE,
     "envs/_kernels/vector.py:_check_bounds":
         "tests/test_env_kernel_helpers.py::test_batched_kernel_refuses_bad_block_bounds",
     "envs/_kernels/vector.py:env_step_batch": VEC_EQ_SINGLE,
@@ -188,8 +196,10 @@ def test_offset_matrix(d: float) -> None:
 
 
 def test_workspaces() -> None:
-    w8, m8 = enk.seal_workspace()
+    w8, m8 = enk.seal_workspace(False)
     assert w8.shape == (7, 8) and m8.shape == (2, 8, 8)
+    w8, m8 = enk.seal_workspace(True)  # the seal kernel's scratch after the two 8x8 blocks
+    assert w8.shape == (7, 8) and m8[2:].size >= sk.SCRATCH_SIZE
     jac, jpiv, jrate = enk.jacobian_cache()
     np.testing.assert_array_equal(jac, np.zeros((2, 8, 8)))
     assert jpiv[8] == enk.JAC_NONE and np.all(np.delete(jpiv, 8) == 0) and jrate[0] == 1.0

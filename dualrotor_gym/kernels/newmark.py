@@ -28,6 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
+from dualrotor_gym.kernels._jit import njit_noalloc
 from dualrotor_gym.kernels.seal import seal_jacobian_kernel, seal_load_kernel
 
 # status codes returned by newmark_constant_speed
@@ -70,7 +71,7 @@ def _add_phys_transpose(f, rows, idx, use_rows, r, tmp):
             r[idx[k]] += f[k]
 
 
-@njit(cache=True)
+@njit_noalloc
 def lu_small(A, piv):
     """LU factorisation with partial pivoting of a small square ``A``, in place (unit lower
     factor below the diagonal, upper factor on and above it; row ``k`` was swapped with row
@@ -101,7 +102,7 @@ def lu_small(A, piv):
                     A[i, j] -= m * A[k, j]
 
 
-@njit(cache=True)
+@njit_noalloc
 def lu_solve_small(LU, piv, b):
     """Solve ``A x = b`` in place with the factors of :func:`lu_small` (b becomes x)."""
     n = LU.shape[0]
@@ -124,7 +125,7 @@ def lu_solve_small(LU, piv, b):
         b[k] = s / LU[k, k]
 
 
-@njit(cache=True)
+@njit_noalloc
 def _all_finite(x):
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):

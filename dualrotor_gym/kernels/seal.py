@@ -39,12 +39,16 @@ import math
 import numpy as np
 from numba import njit
 
-from dualrotor_gym.kernels.seal_adaptive import MAX_INTERVALS, adaptive_rule
+from dualrotor_gym.kernels._jit import njit_noalloc
+from dualrotor_gym.kernels.seal_adaptive import MAX_INTERVALS, WORK_SIZE, adaptive_rule_into
 
 _TWO_PI = 2.0 * math.pi
+#: entries of :func:`_seal_eval`'s scratch: ``T(d)``, a face's load and Jacobians
+#: (:func:`_seal_eval_faces`), then the adaptive rule's nodes and weights (:func:`_face_adaptive`)
+SCRATCH_SIZE = 216 + 30 * MAX_INTERVALS + WORK_SIZE
 
 
-@njit(cache=True)
+@njit_noalloc
 def contact_rule(m, R, phi, n_gauss, n_uniform):
     """The quadrature rule for the contact set, as ``(n_gl, base, scale, wscale, n_uni)``.
 
@@ -77,7 +81,7 @@ def contact_rule(m, R, phi, n_gauss, n_uniform):
 # registers; split into per-term helpers, every node would pass or return ~30 scalars and
 # the summation order that makes the result bit-identical to tests/seal_reference.py (and
 # the env hashes) would be spread over several functions. The stages are marked inside.
-@njit(cache=True)
+@njit_noalloc
 def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
           f, dfdq, dfdqd, want_jac):
     """One face's load in face coordinates ``qe, qde`` into f; with want_jac its derivatives
@@ -252,25 +256,37 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
             dfdqd[5, j] = -dfdqd[1, j]
 
 
-@njit(cache=True)
+@njit_noalloc
 def _face_any(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
-              f, dfdq, dfdqd, want_jac):
+              f, dfdq, dfdqd, want_jac, scratch):
     """:func:`_face` with the fixed rule (``n_uniform > 0``) or, for ``n_uniform == 0``, the
-    adaptive rule of :mod:`dualrotor_gym.kernels.seal_adaptive` (``gl_x``: the 15
-    Gauss-Kronrod nodes; ``gl_w``: their 15 Kronrod weights, the 15 Gauss weights at the same
-    nodes, then the relative tolerance), passed to :func:`_face` as absolute nodes."""
+    adaptive rule of :mod:`dualrotor_gym.kernels.seal_adaptive` (:func:`_face_adaptive`,
+    its nodes in ``scratch``)."""
     if n_uniform > 0:
         _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
               f, dfdq, dfdqd, want_jac)
         return
-    nodes = np.empty(15 * MAX_INTERVALS)
-    weights = np.empty(15 * MAX_INTERVALS)
-    n = adaptive_rule(qe, qde, wL, wH, z0, r, eps, sgn, gl_x, gl_w, gl_w[30], nodes, weights)
+    _face_adaptive(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, f, dfdq,
+                   dfdqd, want_jac, scratch)
+
+
+@njit_noalloc
+def _face_adaptive(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w,
+                   f, dfdq, dfdqd, want_jac, scratch):
+    """:func:`_face` on the adaptive rule (``gl_x``: the 15 Gauss-Kronrod nodes; ``gl_w``:
+    their 15 Kronrod weights, the 15 Gauss weights at the same nodes, then the relative
+    tolerance), passed to :func:`_face` as absolute nodes, built in ``scratch`` (at least
+    ``30 * MAX_INTERVALS + WORK_SIZE`` entries)."""
+    o = 30 * MAX_INTERVALS
+    nodes = scratch[:15 * MAX_INTERVALS]
+    weights = scratch[15 * MAX_INTERVALS:o]
+    n = adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gl_x, gl_w, gl_w[30], nodes,
+                           weights, scratch[o:o + WORK_SIZE])
     _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, nodes[:n], weights[:n], -1,
           f, dfdq, dfdqd, want_jac)
 
 
-@njit(cache=True)
+@njit_noalloc
 def _add_col(dfdq, j, w, dfx, dfy, m2, m3, m6, m7):
     """Add ``w`` times one node's derivatives with respect to ``q_j`` to column j of dfdq
     (rows 0, 1, 2, 3, 6, 7; rows 4, 5 are formed by :func:`_face`)."""
@@ -293,10 +309,13 @@ def _offset_matrix(d, T):
         T[b + 1, b + 2] = -d
 
 
-@njit(cache=True)
+@njit_noalloc
 def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-               gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac):
+               gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, scratch):
     """Sum the faces; ``out_k = -dF/dq`` and ``out_c = -dF/dqd`` when want_jac.
+
+    ``scratch``: workspace of :data:`SCRATCH_SIZE` entries, or none (size 0) where
+    :func:`needs_scratch` is false (one face at offset 0 on the fixed rule).
 
     One face at offset 0 (the default) has ``T = I``: its load is written directly to
     ``out`` and the Jacobians negated in place, with the results of the general path. There
@@ -315,7 +334,7 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
         out_c[:, :] = 0.0
     if face_sign.shape[0] == 1 and face_offset[0] == 0.0:
         _face_any(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign[0], lateral, gl_x, gl_w,
-                  n_uniform, out, out_k, out_c, want_jac)
+                  n_uniform, out, out_k, out_c, want_jac, scratch)
         if want_jac:
             for a in range(8):
                 for b in range(8):
@@ -323,15 +342,16 @@ def _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, later
                     out_c[a, b] = 0.0 - out_c[a, b]
         return
     _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac)
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, scratch)
 
 
-@njit(cache=True)
+@njit_noalloc
 def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral,
-                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac):
-    """:func:`_seal_eval` for any faces, through ``T(d)``; ``out, out_k, out_c`` zeroed."""
-    m8 = np.empty((3, 8, 8))
-    v8 = np.empty((3, 8))
+                     gl_x, gl_w, n_uniform, out, out_k, out_c, want_jac, scratch):
+    """:func:`_seal_eval` for any faces, through ``T(d)``; ``out, out_k, out_c`` zeroed;
+    ``scratch`` (:data:`SCRATCH_SIZE`): ``T`` and the face's load and Jacobians first."""
+    m8 = scratch[:192].reshape((3, 8, 8))
+    v8 = scratch[192:216].reshape((3, 8))
     T, fq, fqd = m8[0], m8[1], m8[2]
     qe, qde, f = v8[0], v8[1], v8[2]
     for i in range(face_sign.shape[0]):
@@ -348,7 +368,7 @@ def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
         fq[:, :] = 0.0
         fqd[:, :] = 0.0
         _face_any(qe, qde, wL, wH, k_s, z0, mu, r, eps, face_sign[i], lateral, gl_x, gl_w,
-                  n_uniform, f, fq, fqd, want_jac)
+                  n_uniform, f, fq, fqd, want_jac, scratch[216:])
         # generalised load on the nodes: T^T f; its Jacobian: T^T (df/dq_f) T
         for a in range(8):
             acc = 0.0
@@ -370,6 +390,22 @@ def _seal_eval_faces(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
                     out_c[a, b] -= accc
 
 
+@njit_noalloc
+def needs_scratch(face_sign, face_offset, n_uniform):
+    """Whether :func:`_seal_eval` needs its scratch (:data:`SCRATCH_SIZE`): unless the seal
+    is one face at offset 0 on the fixed rule (the environments' default)."""
+    return not (n_uniform > 0 and face_sign.shape[0] == 1 and face_offset[0] == 0.0)
+
+
+@njit(cache=True)
+def _scratch(face_sign, face_offset, n_uniform, out):
+    """The scratch of :func:`_seal_eval`: new where :func:`needs_scratch`, else an empty view
+    of ``out`` (nothing allocated)."""
+    if needs_scratch(face_sign, face_offset, n_uniform):
+        return np.empty(SCRATCH_SIZE)
+    return out[:0]
+
+
 @njit(cache=True)
 def seal_load_kernel(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
                      lateral, gl_x, gl_w, n_uniform, out):
@@ -384,7 +420,8 @@ def seal_load_kernel(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset,
     """
     dummy = out[:1].reshape((1, 1))  # never touched (want_jac False): no allocation
     _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral, gl_x, gl_w,
-               n_uniform, out, dummy, dummy, False)
+               n_uniform, out, dummy, dummy, False, _scratch(face_sign, face_offset, n_uniform,
+                                                             out))
 
 
 @njit(cache=True)
@@ -392,4 +429,5 @@ def seal_jacobian_kernel(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_off
                          lateral, gl_x, gl_w, n_uniform, out, out_k, out_c):
     """Seal load (8,) into ``out``, ``-dF/dq`` and ``-dF/dqd`` (8x8) into out_k and out_c."""
     _seal_eval(q, qd, wL, wH, k_s, z0, mu, r, eps, face_sign, face_offset, lateral, gl_x, gl_w,
-               n_uniform, out, out_k, out_c, True)
+               n_uniform, out, out_k, out_c, True, _scratch(face_sign, face_offset, n_uniform,
+                                                            out))

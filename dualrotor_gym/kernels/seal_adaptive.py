@@ -33,8 +33,12 @@ import math
 import numpy as np
 from numba import njit
 
+from dualrotor_gym.kernels._jit import njit_noalloc
+
 #: Most intervals the adaptive rule uses per face (nodes: 15 per interval).
 MAX_INTERVALS = 400
+#: entries of :func:`adaptive_rule_into`'s work array
+WORK_SIZE = 3 * MAX_INTERVALS + 12 + 15
 _TWO_PI = 2.0 * math.pi
 
 
@@ -82,6 +86,14 @@ def adaptive_rule(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes, wei
     Gauss weights at the same nodes (0 at the Kronrod-only ones). The geometry is that of
     ``kernels.seal._face`` (same formulas for ``m``, ``R``, ``phi``).
     """
+    return adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes,
+                              weights, np.empty(WORK_SIZE))
+
+
+@njit_noalloc
+def adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes, weights,
+                       work):
+    """:func:`adaptive_rule` in the workspace ``work`` (:data:`WORK_SIZE` entries)."""
     ex = qe[0] - qe[4]
     ey = qe[1] - qe[5]
     dtx = qe[2] - qe[6]
@@ -97,9 +109,9 @@ def adaptive_rule(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes, wei
     m = z0 + sgn * c0
     if m <= -R:
         return 0
-    lo = np.empty(MAX_INTERVALS)
-    hi = np.empty(MAX_INTERVALS)
-    err = np.empty(MAX_INTERVALS)
+    lo = work[:MAX_INTERVALS]
+    hi = work[MAX_INTERVALS:2 * MAX_INTERVALS]
+    err = work[2 * MAX_INTERVALS:3 * MAX_INTERVALS]
     # the stick-slip point: least |v|, where (-sin a, cos a) = -sign(W) u/|u|
     has_star = W != 0.0 and (ux != 0.0 or uy != 0.0)
     sw = 1.0 if W > 0.0 else -1.0
@@ -121,10 +133,13 @@ def adaptive_rule(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes, wei
         else:
             lo[0], hi[0] = phi - beta, phi + beta
             n = 1
-    geo = np.array([ex, ey, dtx, dty, c0, z0, sgn, r, W, ux, uy, eps])
-    g = np.empty(5)
-    kk = np.empty(5)
-    gg = np.empty(5)
+    o = 3 * MAX_INTERVALS
+    geo = work[o:o + 12]
+    geo[0], geo[1], geo[2], geo[3], geo[4], geo[5] = ex, ey, dtx, dty, c0, z0
+    geo[6], geo[7], geo[8], geo[9], geo[10], geo[11] = sgn, r, W, ux, uy, eps
+    g = work[o + 12:o + 17]
+    kk = work[o + 17:o + 22]
+    gg = work[o + 22:o + 27]
     for i in range(n):
         err[i] = _gk15_error(lo[i], hi[i], geo, gk_x, gk_w, g, kk, gg)
     tol = rtol * total_pz

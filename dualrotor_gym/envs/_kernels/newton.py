@@ -31,6 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
+from dualrotor_gym.kernels._jit import njit_noalloc
 from dualrotor_gym.kernels.newmark import (
     DIVERGED,
     NO_CONVERGENCE,
@@ -40,7 +41,7 @@ from dualrotor_gym.kernels.newmark import (
     lu_small,
     lu_solve_small,
 )
-from dualrotor_gym.kernels.seal import seal_jacobian_kernel, seal_load_kernel
+from dualrotor_gym.kernels.seal import SCRATCH_SIZE, _seal_eval
 
 __all__ = ["JAC_FRESH", "JAC_KEPT", "JAC_NONE", "KEPT_ITERATIONS", "RATE_SUBSTEPS",
            "contact_state", "jacobian_cache", "seal_newton", "seal_workspace"]
@@ -52,7 +53,7 @@ KEPT_ITERATIONS = 3  # iterations allowed on a kept Jacobian before restarting w
 RATE_SUBSTEPS = 8  # substeps accepted on one measured contraction rate before measuring again
 
 
-@njit(cache=True)
+@njit_noalloc
 def _gemv(A, x, out, add):
     """``out = A @ x`` (or ``out += A @ x`` with ``add``) as plain loops: for the thin
     matrices here (8 x n, n x 8, n x n_act) cheaper than a BLAS call. Every ``out[i]`` is
@@ -80,7 +81,7 @@ def _gemv(A, x, out, add):
         out[r] = acc
 
 
-@njit(cache=True)
+@njit_noalloc
 def _add_cols(AT, x, out):
     """``out += A @ x`` with ``AT = A'`` (m, k): column by column, so the inner loop runs
     along a contiguous row of ``AT`` (vectorised) while every ``out[i]`` receives its terms
@@ -92,9 +93,12 @@ def _add_cols(AT, x, out):
 
 
 @njit(cache=True)
-def seal_workspace():
-    """Workspace ``(w8, m8)`` of :func:`seal_newton`."""
-    return np.empty((7, 8)), np.empty((2, 8, 8))
+def seal_workspace(scratch):
+    """Workspace ``(w8, m8)`` of :func:`seal_newton`: ``w8`` (7, 8), ``m8`` (2, 8, 8), or,
+    with ``scratch`` (``kernels.seal.needs_scratch`` of the seal), (2 + k, 8, 8), the seal
+    kernel's scratch (``kernels.seal.SCRATCH_SIZE``) in ``m8[2:]``."""
+    k = -(-SCRATCH_SIZE // 64) if scratch else 0
+    return np.empty((7, 8)), np.empty((2 + k, 8, 8))
 
 
 @njit(cache=True)
@@ -111,7 +115,7 @@ def jacobian_cache():
 # few hundred flops, so helper calls that numba does not inline would show in
 # experiments/bench_env.py. _newton_matrix, _add_cols, lu_small and _gemv are already
 # factored out.
-@njit(cache=True)
+@njit_noalloc
 def seal_newton(
     q_lin, alpha, beta, ZT, TsZ, c0, c1, w_lp, w_hp, q, v, a, g,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
@@ -124,7 +128,8 @@ def seal_newton(
     ``ZT, TsZ``, ``c0 = 1/(beta h^2)``, ``c1 = gamma/(beta h)``: as for
     :func:`env_substeps`; ``g`` (2, 8): the seal loads of the two previous substeps
     (extrapolated for the starting guess, updated in place). ``w8`` (7, 8) and ``m8``
-    (2, 8, 8): workspace (:func:`seal_workspace`); ``w8[0]`` holds the seal DOFs afterwards.
+    (2 + k, 8, 8): workspace (:func:`seal_workspace`); ``w8[0]`` holds the seal DOFs
+    afterwards.
 
     ``jac`` (2, 8, 8), ``jpiv`` (11,) int64 and ``jrate`` (1,) are Newton's cache, kept by
     the caller between substeps and control steps (:func:`jacobian_cache` at an episode's
@@ -154,6 +159,7 @@ def seal_newton(
     """
     y, ys, sb, vs, fnl, res, y0 = w8[0], w8[1], w8[2], w8[3], w8[4], w8[5], w8[6]
     k_nl, c_nl = m8[0], m8[1]
+    scratch = m8[2:].reshape(-1)  # the seal kernel's (empty where it needs none)
     J_nl, S0 = jac[0], jac[1]
     piv = jpiv[:8]
     n = q.shape[0]
@@ -177,9 +183,9 @@ def seal_newton(
         for i in range(8):
             vs[i] = c1 * y[i] + sb[i]
         if jpiv[8] == JAC_NONE:  # Jacobian at this iterate, kept from now on (chord)
-            seal_jacobian_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
-                                 face_offset, lateral, gl_x, gl_w, n_uniform, fnl, k_nl,
-                                 c_nl)
+            # kernels.seal.seal_jacobian_kernel, in this workspace
+            _seal_eval(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign, face_offset,
+                       lateral, gl_x, gl_w, n_uniform, fnl, k_nl, c_nl, True, scratch)
             # dR/dy = I + TsZ J_nl,  J_nl = K_nl + c1 C_nl
             for i in range(8):
                 for j in range(8):
@@ -190,8 +196,9 @@ def seal_newton(
             jrate[0] = 1.0  # the rate of the new Jacobian is not known yet
             jpiv[10] = RATE_SUBSTEPS
         else:
-            seal_load_kernel(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign,
-                             face_offset, lateral, gl_x, gl_w, n_uniform, fnl)
+            # kernels.seal.seal_load_kernel (k_nl: its untouched Jacobian arguments)
+            _seal_eval(y, vs, w_lp, w_hp, k_s, z0, mu, r_s, eps_v, face_sign, face_offset,
+                       lateral, gl_x, gl_w, n_uniform, fnl, k_nl, k_nl, False, scratch)
         # R(y) = y - ys - TsZ F
         for i in range(8):
             acc = y[i] - ys[i]
@@ -265,7 +272,7 @@ def seal_newton(
     return OK
 
 
-@njit(cache=True)
+@njit_noalloc
 def _newton_matrix(TsZ, J_nl, S0):
     """``S0 = I + TsZ J_nl`` (8x8), each entry summed over ``u`` in order (in registers)."""
     for i in range(8):
@@ -291,7 +298,7 @@ def _newton_matrix(TsZ, J_nl, S0):
         S0[i, 4], S0[i, 5], S0[i, 6], S0[i, 7] = s4, s5, s6, s7
 
 
-@njit(cache=True)
+@njit_noalloc
 def contact_state(y, z0, r_s, face_sign, face_offset):
     """Worst contact state over the faces at seal DOFs ``y``: 0 full, 1 partial, 2 lost."""
     worst = 0

@@ -54,6 +54,7 @@ from dualrotor_gym.envs._kernels.step import (
     step_stats,
     substep_forces,
 )
+from dualrotor_gym.kernels.seal import needs_scratch
 
 __all__ = ["speed_env_step"]
 
@@ -113,7 +114,7 @@ def speed_env_step(
     q_lin = np.empty(n)
     ZT = np.empty((8, n))
     TsZ = np.empty((8, 8))
-    w8, m8 = seal_workspace()
+    w8, m8 = seal_workspace(needs_scratch(face_sign, face_offset, n_uniform))
     jac, jpiv, jrate = jacobian_cache()  # Newton's Jacobian kept over this step's substeps
     for _ in range(n_sub):
         w_lp = w[0] + h * wd[0]

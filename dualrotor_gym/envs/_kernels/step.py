@@ -57,6 +57,7 @@ from dualrotor_gym.envs._kernels.newton import (
     seal_newton,
     seal_workspace,
 )
+from dualrotor_gym.kernels._jit import njit_noalloc
 from dualrotor_gym.kernels.newmark import (
     BETA,
     DIVERGED,
@@ -65,6 +66,7 @@ from dualrotor_gym.kernels.newmark import (
     NON_FINITE,
     OK,
 )
+from dualrotor_gym.kernels.seal import needs_scratch
 
 __all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "PACKED",
            "env_step", "env_step_packed", "env_substeps", "linear_part", "newmark_predictor",
@@ -72,7 +74,7 @@ __all__ = ["BETA", "DIVERGED", "GAMMA", "NON_FINITE", "NO_CONVERGENCE", "OK", "P
            "track_orders"]
 
 
-@njit(cache=True)
+@njit_noalloc
 def _seal_rows(TsT, x1, x2, out1, out2):
     """``out1 = Ts @ x1`` and ``out2 = Ts @ x2`` for the 8 seal rows, ``TsT = Ts'`` (n, 8):
     one pass over ``TsT`` with the 16 sums in registers, each summed in ``_gemv``'s order
@@ -179,7 +181,7 @@ def env_substeps(
     tmp = np.empty(n)
     fx = np.empty(unb_mag.shape[0])
     fy = np.empty(unb_mag.shape[0])
-    w8, m8 = seal_workspace()
+    w8, m8 = seal_workspace(needs_scratch(face_sign, face_offset, n_uniform))
     for _ in range(n_sub):
         substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, f_act,
                        u_cmd, lag)
@@ -196,7 +198,7 @@ def env_substeps(
     return OK
 
 
-@njit(cache=True)
+@njit_noalloc
 def step_outputs(sens_rows, v, w8, out_yd, out_seal):
     """After the last substep: the monitored DOFs' rates into ``out_yd``, the seal DOFs
     (``w8[0]`` of :func:`seal_substep`) into ``out_seal``. The monitored DOFs themselves
@@ -206,7 +208,7 @@ def step_outputs(sens_rows, v, w8, out_yd, out_seal):
         out_seal[i] = w8[0, i]
 
 
-@njit(cache=True)
+@njit_noalloc
 def substep_forces(h, w_lp, w_hp, theta, unb_mag, unb_phase, unb_rotor, fx, fy, f_act,
                    u_cmd, lag):
     """Start of a substep: spin angles ``theta += h w`` (rad), the unbalance forces at the
@@ -237,7 +239,7 @@ def linear_part(A, B, Px, Py, Pa, alpha, beta, fx, fy, f_act, out, tmp):
     _add_cols(Pa, f_act, out)
 
 
-@njit(cache=True)
+@njit_noalloc
 def newmark_predictor(h, q, v, a, alpha, beta):
     """``alpha, beta`` of the Newmark updates ``a' = c0 q' - alpha``, ``v' = c1 q' + beta``."""
     c0 = 1.0 / (BETA * h * h)
@@ -247,7 +249,7 @@ def newmark_predictor(h, q, v, a, alpha, beta):
         beta[j] = v[j] + h * (1.0 - GAMMA) * a[j] - h * GAMMA * alpha[j]
 
 
-@njit(cache=True)
+@njit_noalloc
 def seal_substep(
     q_lin, alpha, beta, ZT, TsZ, TsT, c0, c1, w_lp, w_hp, q, v, a, g,
     k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
@@ -263,7 +265,7 @@ def seal_substep(
         newton_tol, max_newton, sens_rows, divergence_limit, out_y, info, w8, m8, jac, jpiv, jrate)
 
 
-@njit(cache=True)
+@njit_noalloc
 def track_orders(y, theta, z, mu, out_res):
     """One update of the 1x LP / 1x HP order tracker; the residual into ``out_res``.
 
@@ -315,7 +317,7 @@ def env_step(
     return code
 
 
-@njit(cache=True)
+@njit_noalloc
 def step_stats(out_y, theta, z, mu_track, out_res, out_seal, z0, r_s, face_sign,
                face_offset, stats):
     """End of a successful control step: :func:`track_orders`, then ``stats`` (see

@@ -55,6 +55,8 @@ from dualrotor_gym.envs._kernels.step import (
     step_stats,
     substep_forces,
 )
+from dualrotor_gym.kernels._jit import njit_noalloc
+from dualrotor_gym.kernels.seal import needs_scratch
 
 __all__ = ["MAX_BLOCK_ROWS", "SINGLE_THREAD_MNK", "block_bounds", "env_step_batch",
            "env_step_batch_parallel", "linear_operator"]
@@ -128,57 +130,97 @@ def _block(
     newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal,
     z, mu_track, out_res, stats, info,
 ):
-    """One control step of the rotors ``lo <= i < hi`` (see :func:`env_step_batch`)."""
+    """One control step of the rotors ``lo <= i < hi`` (see :func:`env_step_batch`): its
+    workspace, then per substep the inputs (:func:`_block_inputs`), the block's product and
+    the seal (:func:`_block_seal`); the step's close (:func:`_block_close`). The per-rotor
+    loops run without numba's reference counting (``kernels._jit.njit_noalloc``)."""
     m = hi - lo
-    n = q.shape[1]
-    n_unb = unb_mag.shape[1]
-    n_act = f_act.shape[1]
-    c0 = 1.0 / (BETA * h * h)
-    c1 = GAMMA / (BETA * h)
     X = np.zeros((m, CT.shape[0]))  # inputs, one row per rotor
     Y = np.empty((m, CT.shape[1]))  # outputs
     alive = np.zeros(m, dtype=np.bool_)
     for r in range(m):
         alive[r] = active[lo + r]
-    fx = np.empty(n_unb)
-    fy = np.empty(n_unb)
-    w8, m8 = seal_workspace()
+    fx = np.empty(unb_mag.shape[1])
+    fy = np.empty(unb_mag.shape[1])
+    scratch = False
+    for i in range(lo, hi):
+        scratch |= needs_scratch(face_sign[i], face_offset[i], n_uniform[i])
+    w8, m8 = seal_workspace(scratch)
     for _ in range(n_sub):
-        for r in range(m):
-            if not alive[r]:
-                continue
-            i = lo + r
-            substep_forces(h, w_lp, w_hp, theta[i], unb_mag[i], unb_phase, unb_rotor, fx, fy,
-                           f_act[i], u_cmd[i], lag)
-            x = X[r]
-            newmark_predictor(h, q[i], v[i], a[i], x[:n], x[n:2 * n])
-            for k in range(n_unb):
-                x[2 * n + k] = fx[k]
-                x[2 * n + n_unb + k] = fy[k]
-            for k in range(n_act):
-                x[2 * n + 2 * n_unb + k] = f_act[i, k]
+        _block_inputs(lo, alive, h, w_lp, w_hp, q, v, a, theta, unb_mag, unb_phase, unb_rotor,
+                      f_act, u_cmd, lag, fx, fy, X)
         np.dot(X, CT, Y)  # the linear part of every rotor of the block
-        for r in range(m):
-            if not alive[r]:
-                continue
-            i = lo + r
-            x = X[r]
-            y = Y[r]
-            for k in range(8):
-                w8[1, k] = y[n + k]
-                w8[2, k] = y[n + 8 + k]
-            code = seal_newton(
-                y[:n], x[:n], x[n:2 * n], ZT, TsZ, c0, c1, w_lp, w_hp, q[i], v[i], a[i],
-                g[i], k_s[i], z0[i], mu[i], r_s[i], eps_v[i], face_sign[i], face_offset[i],
-                lateral[i], gl_x[i], gl_w[i], n_uniform[i], newton_tol, max_newton,
-                sens_rows, divergence_limit, out_y[i], info[i], w8, m8, jac[i], jpiv[i], jrate[i])
-            if code != OK:
-                codes[i] = code
-                alive[r] = False
-                continue
-            for k in range(8):
-                out_seal[i, k] = w8[0, k]
-    for r in range(m):
+        _block_seal(lo, alive, codes, X, Y, ZT, TsZ, h, w_lp, w_hp, q, v, a, g, jac, jpiv,
+                    jrate, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
+                    n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y,
+                    out_seal, info, w8, m8)
+    _block_close(lo, alive, codes, sens_rows, v, theta, z, mu_track, z0, r_s, face_sign,
+                 face_offset, out_y, out_yd, out_seal, out_res, stats)
+
+
+@njit_noalloc
+def _block_inputs(lo, alive, h, w_lp, w_hp, q, v, a, theta, unb_mag, unb_phase, unb_rotor,
+                  f_act, u_cmd, lag, fx, fy, X):
+    """Start of a substep for the live rotors ``lo + r`` of a block: the forces
+    (``step.substep_forces``) and the Newmark predictor into their row ``X[r]`` of the
+    inputs ``[alpha, beta, fx, fy, f_act]``."""
+    n = q.shape[1]
+    n_unb = unb_mag.shape[1]
+    n_act = f_act.shape[1]
+    for r in range(alive.shape[0]):
+        if not alive[r]:
+            continue
+        i = lo + r
+        substep_forces(h, w_lp, w_hp, theta[i], unb_mag[i], unb_phase, unb_rotor, fx, fy,
+                       f_act[i], u_cmd[i], lag)
+        x = X[r]
+        newmark_predictor(h, q[i], v[i], a[i], x[:n], x[n:2 * n])
+        for k in range(n_unb):
+            x[2 * n + k] = fx[k]
+            x[2 * n + n_unb + k] = fy[k]
+        for k in range(n_act):
+            x[2 * n + 2 * n_unb + k] = f_act[i, k]
+
+
+@njit_noalloc
+def _block_seal(lo, alive, codes, X, Y, ZT, TsZ, h, w_lp, w_hp, q, v, a, g, jac, jpiv, jrate,
+                k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+                newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_seal, info,
+                w8, m8):
+    """End of a substep for the live rotors of a block, given the block's product ``Y``:
+    Newton on the seal DOFs and the new state (``newton.seal_newton``); a rotor that fails
+    stops with its code (``alive[r]`` false)."""
+    n = q.shape[1]
+    c0 = 1.0 / (BETA * h * h)
+    c1 = GAMMA / (BETA * h)
+    for r in range(alive.shape[0]):
+        if not alive[r]:
+            continue
+        i = lo + r
+        x = X[r]
+        y = Y[r]
+        for k in range(8):
+            w8[1, k] = y[n + k]
+            w8[2, k] = y[n + 8 + k]
+        code = seal_newton(
+            y[:n], x[:n], x[n:2 * n], ZT, TsZ, c0, c1, w_lp, w_hp, q[i], v[i], a[i],
+            g[i], k_s[i], z0[i], mu[i], r_s[i], eps_v[i], face_sign[i], face_offset[i],
+            lateral[i], gl_x[i], gl_w[i], n_uniform[i], newton_tol, max_newton,
+            sens_rows, divergence_limit, out_y[i], info[i], w8, m8, jac[i], jpiv[i], jrate[i])
+        if code != OK:
+            codes[i] = code
+            alive[r] = False
+            continue
+        for k in range(8):
+            out_seal[i, k] = w8[0, k]
+
+
+@njit_noalloc
+def _block_close(lo, alive, codes, sens_rows, v, theta, z, mu_track, z0, r_s, face_sign,
+                 face_offset, out_y, out_yd, out_seal, out_res, stats):
+    """End of the control step for the rotors of a block that stepped fine: the monitored
+    rates, the order tracker and the statistics (``step.step_stats``), code ``OK``."""
+    for r in range(alive.shape[0]):
         if not alive[r]:
             continue
         i = lo + r
