@@ -14,7 +14,7 @@ NRT (its own allocations are its own to free).
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 from numba import njit
 
@@ -25,4 +25,5 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def njit_noalloc(fn: F) -> F:
     """``njit(cache=True)`` without NRT (see the module notes); for non-allocating kernels."""
-    return njit(cache=True, _nrt=False)(fn)  # type: ignore[no-any-return]
+    options: dict[str, Any] = {"cache": True, "_nrt": False}  # _nrt: not in numba's stubs
+    return cast(F, njit(**options)(fn))
