@@ -236,14 +236,19 @@ class DualRotorSealVectorEnv(VectorEnv):
             raise RuntimeError("call reset() before step()")
         t = self.template
         a = checked_actions(actions, cast(tuple[int, ...], self.action_space.shape))
-        over = np.abs(a) > 1.0
-        clipped = np.count_nonzero(over, axis=1)
-        if clipped.any():
+        if -1.0 <= a.min() and a.max() <= 1.0:  # (finite: checked) nothing to clip
+            clipped = np.zeros(self.num_envs, dtype=np.intp)
+        else:
+            clipped = np.count_nonzero(np.abs(a) > 1.0, axis=1)
             a = np.clip(a, -1.0, 1.0)
         resetting = self._autoreset.copy()
+        any_reset = bool(resetting.any())
         active = ~resetting
         st = self._state
-        st["u_cmd"][active] = a[active] * t.force_limit
+        if any_reset:
+            st["u_cmd"][active] = a[active] * t.force_limit
+        else:  # the same products, without the masks
+            np.multiply(a, t.force_limit, out=st["u_cmd"])
         p = t.plant
         assert self._seal is not None
         CT = self._linear_operator()
@@ -258,22 +263,27 @@ class DualRotorSealVectorEnv(VectorEnv):
                 st["f_act"], st["u_cmd"], p.lag, *self._seal, p.newton_tol, p.max_newton,
                 p.sens_rows, p.divergence_limit, st["y"], st["yd"], st["ys"], st["z"],
                 p.mu_track, st["resid"], self._stats, self._kinfo)
-        self._t[active] += t.control_dt
-        self._steps[active] += 1
+        if any_reset:
+            self._t[active] += t.control_dt
+            self._steps[active] += 1
+        else:
+            self._t += t.control_dt
+            self._steps += 1
         ok = active & (self._codes == _ek.OK)
         bad = active & ~ok
         stats = self._stats
         ns, tot, eff = self._reward_terms(ok, a)
         rub = ok & (stats[:, 2] > t.rub_clearance)
         self._observe(ok, a)
-        rewards = np.where(active, ns + tot + eff, 0.0)
+        rewards = np.where(active, ns + tot + eff, 0.0) if any_reset else ns + tot + eff
         terminated = rub | bad
         truncated = active & (self._steps >= self.max_episode_steps)
         status, contact, message = self._status(rub, bad)
         infos = self._step_info(active, clipped, status, rub, bad, message, contact,
                                 ns, tot, eff)
-        for i in np.flatnonzero(resetting):
-            infos = self._add_info(infos, self._reset_one(int(i), None, None), int(i))
+        if any_reset:
+            for i in np.flatnonzero(resetting):
+                infos = self._add_info(infos, self._reset_one(int(i), None, None), int(i))
         self._autoreset = terminated | truncated
         return self._obs.copy(), rewards, terminated, truncated, infos
 
@@ -281,8 +291,11 @@ class DualRotorSealVectorEnv(VectorEnv):
                 ) -> tuple[NDArray[np.object_], NDArray[np.object_], NDArray[np.object_]]:
         """Per env after a step: ``info["status"]``, the contact state and the kernel's
         message (the single env's); ``rub``, ``bad``: rubbed / diverged (never both)."""
-        status = _STATUS_NAMES[rub.astype(np.int64) + 2 * bad]
         contact = _CONTACT_NAMES[self._stats[:, 3].astype(np.int64).clip(0, 2)]
+        if not (rub.any() or bad.any()):  # every env "ok", no message
+            return np.full(self.num_envs, "ok", object), contact, np.full(
+                self.num_envs, "", object)
+        status = _STATUS_NAMES[rub.astype(np.int64) + 2 * bad]
         contact[bad] = "unknown"
         message = np.array([STATUS.get(int(c), "") if c != _ek.OK else "" for c in
                             self._codes], dtype=object) if bad.any() else np.full(
@@ -316,9 +329,13 @@ class DualRotorSealVectorEnv(VectorEnv):
         t = self.template
         w_ns, w_tot, w_eff = t.weights
         stats = self._stats
-        r_fail = (t.rub_clearance / REWARD_SCALE) ** 2
-        ns = np.where(ok, -w_ns * stats[:, 0] / REWARD_SCALE ** 2, -w_ns * r_fail)
-        tot = np.where(ok, -w_tot * stats[:, 1] / REWARD_SCALE ** 2, -w_tot * r_fail)
+        if ok.all():  # the same values as below, without the selection
+            ns = -w_ns * stats[:, 0] / REWARD_SCALE ** 2
+            tot = -w_tot * stats[:, 1] / REWARD_SCALE ** 2
+        else:
+            r_fail = (t.rub_clearance / REWARD_SCALE) ** 2
+            ns = np.where(ok, -w_ns * stats[:, 0] / REWARD_SCALE ** 2, -w_ns * r_fail)
+            tot = np.where(ok, -w_tot * stats[:, 1] / REWARD_SCALE ** 2, -w_tot * r_fail)
         eff = -w_eff * np.einsum("ij,ij->i", a, a) / a.shape[1]
         return ns, tot, eff
 
@@ -347,8 +364,9 @@ class DualRotorSealVectorEnv(VectorEnv):
         n_s = st["y"].shape[1]
         b = t.obs_bound
         noise = t.sensor_noise
-        y = st["y"][ok] * (1.0 / OBS_SCALE)
-        yd = st["yd"][ok] * (1.0 / t.velocity_scale) if t.observe_velocity else None
+        rows: slice | NDArray[np.bool_] = slice(None) if ok.all() else ok  # (same rows)
+        y = st["y"][rows] * (1.0 / OBS_SCALE)
+        yd = st["yd"][rows] * (1.0 / t.velocity_scale) if t.observe_velocity else None
         if noise:  # per env, in the single env's order: displacements, then velocities
             for j, i in enumerate(np.flatnonzero(ok)):
                 rng = cast(np.random.Generator, self._rngs[i])
@@ -356,14 +374,14 @@ class DualRotorSealVectorEnv(VectorEnv):
                 if yd is not None:
                     yd[j] += rng.normal(0.0, noise / OBS_SCALE, n_s)
         o = self._obs
-        o[ok, :n_s] = np.clip(y, -b, b)
+        o[rows, :n_s] = np.clip(y, -b, b)
         k = n_s
         if yd is not None:
-            o[ok, k:k + n_s] = np.clip(yd, -b, b)
+            o[rows, k:k + n_s] = np.clip(yd, -b, b)
             k += n_s
-        o[ok, k:k + 2] = t._speeds
+        o[rows, k:k + 2] = t._speeds
         if t.observe_action:
-            o[ok, k + 2:] = a[ok]
+            o[rows, k + 2:] = a[rows]
 
     def _step_info(self, active: NDArray[np.bool_], clipped: NDArray[np.int64],
                    status: NDArray[Any], rub: NDArray[np.bool_], bad: NDArray[np.bool_],
@@ -373,18 +391,21 @@ class DualRotorSealVectorEnv(VectorEnv):
         the resetting envs' entries are filled by their reset infos afterwards."""
         m = active.copy()
         ep = self._episode
-        zero = np.zeros(self.num_envs)
+        if active.all():  # np.where(active, x, 0) is x (a copy)
+            def sel(x: NDArray[Any]) -> NDArray[Any]:
+                return x.copy()
+        else:
+            def sel(x: NDArray[Any]) -> NDArray[Any]:
+                return np.where(active, x, 0.0 if x.dtype.kind == "f" else 0)
         info: dict[str, Any] = {
-            "t": np.where(active, self._t, 0.0), "status": status, "rub": rub, "diverged": bad,
-            "message": message, "clipped": np.where(active, clipped, 0).astype(np.int64),
+            "t": sel(self._t), "status": status, "rub": rub, "diverged": bad,
+            "message": message, "clipped": sel(clipped).astype(np.int64),
             "contact": contact, "support_displacement_m": self._state["y"].copy(),
             "nonsync_residual_m": self._state["resid"].copy(),
             "actuator_force_n": self._state["f_act"].copy(),
             "seal": {k: ep[k].copy() for k in _SEAL_KEYS},
             **{k: ep[k].copy() for k in _EPISODE_KEYS},
-            "reward_terms": {"nonsync": np.where(active, ns, zero),
-                             "total": np.where(active, tot, zero),
-                             "effort": np.where(active, eff, zero)}}
+            "reward_terms": {"nonsync": sel(ns), "total": sel(tot), "effort": sel(eff)}}
         for k in _SEAL_KEYS:
             info["seal"][f"_{k}"] = m.copy()
         for k in ("nonsync", "total", "effort"):
