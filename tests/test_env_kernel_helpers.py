@@ -105,6 +105,20 @@ def test_gemv_row_blocks_are_plain_sums_bit_for_bit(m: int) -> None:
     np.testing.assert_array_equal(got, _plain_sums(A, x, np.zeros(m)))
 
 
+def test_sub_rows8_is_plain_sums_bit_for_bit() -> None:
+    rng = np.random.default_rng(8)
+    A, x, base = rng.normal(size=(8, 8)), rng.normal(size=8) * 1e3, rng.normal(size=8)
+    got = base.copy()
+    enk._sub_rows8(A, x, got)
+    ref = base.copy()
+    for i in range(8):  # the row loops seal_newton had
+        acc = ref[i]
+        for j in range(8):
+            acc -= A[i, j] * x[j]
+        ref[i] = acc
+    np.testing.assert_array_equal(got, ref)
+
+
 def test_newton_matrix_is_plain_sums_bit_for_bit() -> None:
     rng = np.random.default_rng(7)
     TsZ, J = rng.normal(size=(8, 8)), rng.normal(size=(8, 8)) * 1e6

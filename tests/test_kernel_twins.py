@@ -70,6 +70,8 @@ TWINS = {
     "envs/_kernels/newton.py:seal_workspace": f"{HERE}::test_workspaces",
     "envs/_kernels/newton.py:jacobian_cache": f"{HERE}::test_workspaces",
     "envs/_kernels/newton.py:seal_newton": ENV_PARTIAL,
+    "envs/_kernels/newton.py:_sub_rows8":
+        "tests/test_env_kernel_helpers.py::test_sub_rows8_is_plain_sums_bit_for_bit",
     "envs/_kernels/newton.py:_newton_matrix":
         "tests/test_env_kernel_helpers.py::test_newton_matrix_is_plain_sums_bit_for_bit",
     "envs/_kernels/newton.py:contact_state": f"{HERE}::test_contact_state",

@@ -24,7 +24,7 @@ def _general(q, qd, args):
     (w_l, w_h, k_s, z0, mu, r_s, eps_v, sign, offset, lateral, gl_x, gl_w, n_uni) = args
     out, k, c = np.zeros(8), np.zeros((8, 8)), np.zeros((8, 8))
     sk._seal_eval_faces(q, qd, w_l, w_h, k_s, z0, mu, r_s, eps_v, sign, offset, lateral,
-                        gl_x, gl_w, n_uni, out, k, c, True)
+                        gl_x, gl_w, n_uni, out, k, c, True, np.empty(sk.SCRATCH_SIZE))
     return out, k, c
 
 

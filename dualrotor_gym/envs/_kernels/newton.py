@@ -201,10 +201,10 @@ def seal_newton(
                        lateral, gl_x, gl_w, n_uniform, fnl, k_nl, k_nl, False, scratch)
         # R(y) = y - ys - TsZ F
         for i in range(8):
-            acc = y[i] - ys[i]
-            for j in range(8):
-                acc -= TsZ[i, j] * fnl[j]
-            res[i] = -acc
+            res[i] = y[i] - ys[i]
+        _sub_rows8(TsZ, fnl, res)
+        for i in range(8):
+            res[i] = -res[i]
         lu_solve_small(S0, piv, res)  # res: the increment dy
         dy_max = 0.0
         y_max = 0.0
@@ -213,11 +213,10 @@ def seal_newton(
             dy_max = max(dy_max, abs(res[i]))
             y_max = max(y_max, abs(y[i]))
         # load at the new y to first order (the error is of second order in dy)
+        g0 = g[0]
         for i in range(8):
-            acc = fnl[i]
-            for j in range(8):
-                acc -= J_nl[i, j] * res[j]
-            g[0, i] = acc
+            g0[i] = fnl[i]
+        _sub_rows8(J_nl, res, g0)
         finite = _all_finite(y)
         tol = newton_tol * max(y_max, 1e-12)
         done = finite and dy_max <= tol
@@ -270,6 +269,28 @@ def seal_newton(
         info[0] = peak
         return DIVERGED
     return OK
+
+
+@njit_noalloc
+def _sub_rows8(A, x, out):
+    """``out -= A @ x`` for 8 rows (``A`` (8, 8)): every ``out[i]`` less its terms
+    ``A[i, j] * x[j]`` in the order of ``j``, the 8 rows' sums side by side in registers
+    (the plain row loops' results, bit for bit, without their chain of dependent
+    subtractions from row to row)."""
+    a0, a1, a2, a3 = out[0], out[1], out[2], out[3]
+    a4, a5, a6, a7 = out[4], out[5], out[6], out[7]
+    for j in range(8):
+        xj = x[j]
+        a0 -= A[0, j] * xj
+        a1 -= A[1, j] * xj
+        a2 -= A[2, j] * xj
+        a3 -= A[3, j] * xj
+        a4 -= A[4, j] * xj
+        a5 -= A[5, j] * xj
+        a6 -= A[6, j] * xj
+        a7 -= A[7, j] * xj
+    out[0], out[1], out[2], out[3] = a0, a1, a2, a3
+    out[4], out[5], out[6], out[7] = a4, a5, a6, a7
 
 
 @njit_noalloc
