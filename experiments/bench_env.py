@@ -21,6 +21,9 @@ from other processes; ``--repeat`` rounds, best and spread reported):
 - the vector env's block product ``X @ CT`` alone at 8-256 rows (GFLOP/s, one BLAS
   thread) and the cost of entering ``threadpool_limits`` once (the figures behind the block
   size, ``docs/throughput.md``);
+- the same in thread CPU time (steps per second of the benchmark thread's CPU time, one core:
+  Pendulum-v1, the single env, the 64-env vector env with the serial kernel), the figures a
+  busy machine disturbs least (the parallel kernel's worker threads are not in it);
 - the machine's dgemm rate: ``numpy.matmul`` of two 1000 x 1000 float64 matrices on one
   BLAS thread, the yardstick of the achieved GFLOP/s: a vector env step does ``n_sub``
   products of its ``(N, n_in) @ (n_in, n_out)`` linear operator, ``2 n_sub n_in n_out``
@@ -41,6 +44,7 @@ import argparse
 import json
 import time
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
@@ -53,8 +57,10 @@ import dualrotor_gym  # noqa: F401  (registers DualRotorSeal-v0)
 ID = "DualRotorSeal-v0"
 
 
-def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0) -> float:
-    """Steps per wall second over ``n_steps`` random steps (after 200 warm-up steps)."""
+def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0,
+                     clock: Callable[[], float] = time.perf_counter) -> float:
+    """Steps per wall second (or per second of ``clock``) over ``n_steps`` random steps
+    (after 200 warm-up steps)."""
     env.reset(seed=seed)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(n_steps + 200)]
@@ -62,12 +68,12 @@ def steps_per_second(env: gym.Env, n_steps: int, seed: int = 0) -> float:
         _, _, term, trunc, _ = env.step(a)
         if term or trunc:
             env.reset()
-    t0 = time.perf_counter()
+    t0 = clock()
     for a in actions[200:]:
         _, _, term, trunc, _ = env.step(a)
         if term or trunc:
             env.reset()
-    return n_steps / (time.perf_counter() - t0)
+    return n_steps / (clock() - t0)
 
 
 def single_breakdown(env: gym.Env, n_steps: int, seed: int = 0) -> dict[str, float]:
@@ -139,8 +145,11 @@ def threadpool_limit_cost(reps: int = 200) -> dict[str, float]:
     return out
 
 
-def vector_rate(n_envs: int, n_steps: int, seed: int = 0, **kwargs: Any) -> dict[str, Any]:
-    """Env-steps per wall second of the native vector env, and its flops per env-step."""
+def vector_rate(n_envs: int, n_steps: int, seed: int = 0,
+                clock: Callable[[], float] = time.perf_counter, **kwargs: Any
+                ) -> dict[str, Any]:
+    """Env-steps per wall second (or per second of ``clock``) of the native vector env, and
+    its flops per env-step."""
     env = gym.make_vec(ID, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
     t0 = time.perf_counter()
     env.reset(seed=seed)
@@ -149,10 +158,10 @@ def vector_rate(n_envs: int, n_steps: int, seed: int = 0, **kwargs: Any) -> dict
     actions = [env.action_space.sample() for _ in range(n_steps + 20)]
     for a in actions[:20]:
         env.step(a)
-    t0 = time.perf_counter()
+    t0 = clock()
     for a in actions[20:]:
         env.step(a)
-    t_step = (time.perf_counter() - t0) / (n_envs * n_steps)
+    t_step = (clock() - t0) / (n_envs * n_steps)
     u = env.unwrapped
     n_in, n_out = u._CT[1].shape  # type: ignore[attr-defined]
     flops = 2.0 * u.template.plant.n_sub * n_in * n_out  # type: ignore[attr-defined]
@@ -205,6 +214,12 @@ def one_round(args: argparse.Namespace, envs: dict[str, gym.Env]) -> dict[str, f
     n_in, n_out = d["ct_shape"]
     for m, rate in product_rates(int(n_in), int(n_out)).items():
         r[f"product_{m}_gflops"] = rate
+    # per second of this thread's CPU time (what other processes disturb least; one core)
+    cpu = time.thread_time
+    r["cpu_pendulum"] = steps_per_second(envs["pendulum"], args.steps, clock=cpu)
+    r["cpu_single"] = steps_per_second(envs["single"], args.steps, clock=cpu)
+    r["cpu_vec_64_serial"] = vector_rate(64, args.vec_steps, clock=cpu, parallel=False)[
+        "steps_per_s"]
     r["pendulum_after"] = steps_per_second(envs["pendulum"], args.steps)
     return r
 
@@ -218,9 +233,12 @@ def summarise(rounds: list[dict[str, float]]) -> dict[str, Any]:
     for key in rounds[0]:
         vals = [r[key] for r in rounds]
         e: dict[str, Any] = {"best": max(vals), "min": min(vals)}
-        if key not in ("dgemm_gflops", "flops_per_env_step", "reset_s_per_env",
-                       "pendulum", "pendulum_after", "single_step_us", "single_kernel_us"
-                       ) and not key.startswith("product_"):
+        if key.startswith("cpu_") and key != "cpu_pendulum":  # to Pendulum-v1's CPU rate
+            ratios = [r[key] / r["cpu_pendulum"] for r in rounds]
+            e["x_pendulum"] = [min(ratios), max(ratios)]
+        elif key not in ("dgemm_gflops", "flops_per_env_step", "reset_s_per_env",
+                         "pendulum", "pendulum_after", "single_step_us", "single_kernel_us",
+                         "cpu_pendulum") and not key.startswith("product_"):
             ratios = [v / p for v, p in zip(vals, pend, strict=True)]
             e["x_pendulum"] = [min(ratios), max(ratios)]
             if key.startswith(("vec", "torch")):
@@ -279,6 +297,12 @@ def report(s: dict[str, Any], args: argparse.Namespace) -> None:
     tl = s["threadpool_limit_us"]
     print(f"BLAS threads limited to 1 and restored once: {tl['controller']:.0f} us with a "
           f"ThreadpoolController made once, {tl['function']:.0f} us by threadpool_limits")
+    cp, cs, cv = s["cpu_pendulum"], s["cpu_single"], s["cpu_vec_64_serial"]
+    print(f"per second of thread CPU time (one core; least disturbed by other processes): "
+          f"Pendulum-v1 {cp['min']:.0f}-{cp['best']:.0f}/s; single env {cs['min']:.0f}-"
+          f"{cs['best']:.0f}/s x{cs['x_pendulum'][0]:.2f}-{cs['x_pendulum'][1]:.2f}; vector "
+          f"64 envs serial kernel {cv['min']:.0f}-{cv['best']:.0f} env-steps/s "
+          f"x{cv['x_pendulum'][0]:.2f}-{cv['x_pendulum'][1]:.2f}")
     c = crossover(s, args.vec_envs)
     where = f"none up to {max(args.vec_envs)}" if c is None else str(c)
     print(f"parallel/serial crossover: {where} envs (smallest size where prange was faster)")
