@@ -5,6 +5,8 @@
 - :mod:`~dualrotor_gym.kernels.newmark`: small dense LU and the constant-speed Newmark engine
   with the seal inline (wrapped by :func:`dualrotor_gym.dynamics.integrate.simulate`, whose
   Python loop is its twin).
+- :mod:`~dualrotor_gym.kernels._jit`: ``njit_noalloc``, the compile flags of the kernels that
+  allocate nothing (no reference counting on their arrays; the hot per-rotor chain).
 
 Float64 arrays and scalars in, arrays out. Layer: imports only numpy, numba and other
 kernels; the envs' step kernels live beside the envs in :mod:`dualrotor_gym.envs._kernels`.
