@@ -159,7 +159,8 @@ def growth_rate(t: ArrayLike, residual: ArrayLike, window_s: float = GROWTH_WIND
     return float(slope)
 
 
-def _rms(a: Array) -> float:
+def rms(a: Array) -> float:
+    """Root mean square of all entries of ``a`` (NaN for an empty array)."""
     return float(np.sqrt(np.mean(a * a))) if a.size else float("nan")
 
 
@@ -171,9 +172,9 @@ def episode_metrics(trace: EpisodeTrace) -> dict[str, float]:
     radial = np.hypot(fin[:, 0::2], fin[:, 1::2]) if fin.size else np.zeros((0, 1))
     e = trace.residual
     e_fin = e[np.all(np.isfinite(e), axis=1)]
-    return {"return": float(np.sum(trace.reward)), "rms_m": _rms(fin),
+    return {"return": float(np.sum(trace.reward)), "rms_m": rms(fin),
             "peak_m": float(radial.max()) if radial.size else float("nan"),
-            "nonsync_rms_m": _rms(e_fin), "effort": _rms(trace.force),
+            "nonsync_rms_m": rms(e_fin), "effort": rms(trace.force),
             "growth_rate": growth_rate(trace.t, e),
             "failure": float(trace.terminated and trace.status in ("rub", "diverged"))}
 

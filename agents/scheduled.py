@@ -64,6 +64,15 @@ def design_grid(u: Any, n_points: int) -> Array:
     return np.linspace(lo, hi, int(n_points))
 
 
+
+def scheduled(grid: Array, values: Array, w: float) -> Array:
+    """``values`` (one row per design speed of ``grid``, rad/s, increasing) at speed ``w``:
+    linear between the two neighbouring design speeds, held beyond the grid's ends. The
+    one interpolation rule of every scheduled agent (scalars or matrices alike)."""
+    i = int(np.clip(np.searchsorted(grid, w) - 1, 0, grid.size - 2))
+    f = float(np.clip((w - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0))
+    return np.asarray((1.0 - f) * values[i] + f * values[i + 1])
+
 class _ScheduledDampers(Agent):
     """Shared: the ramp's speed actions, the design speeds ``grid`` (rad/s, LP; HP on the
     operating ratio), a constant-speed view of the env at each, and the action
@@ -202,7 +211,7 @@ class ScheduledVelocityAgent(_ScheduledDampers):
 
     def gain(self, w_lp: Array) -> Array:
         """Damping (N s/m) at LP speeds ``w_lp`` (rad/s): linear between the design speeds."""
-        return np.interp(w_lp, self.grid, self.gains)
+        return np.array([scheduled(self.grid, self.gains, float(w)) for w in np.ravel(w_lp)])
 
     def _forces(self, obs: Array, w: Array, state: Any) -> tuple[Array, Any]:
         unit, state = self.damper._act(obs, state, True)  # the action of c = 1 N s/m
@@ -248,10 +257,7 @@ class ScheduledLQRAgent(_ScheduledDampers):
     def gain(self, w_lp: float) -> Array:
         """LQR gain ``(n_force, n_x)`` at LP speed ``w_lp`` (rad/s): linear between the
         design speeds."""
-        g = self.grid
-        i = int(np.clip(np.searchsorted(g, w_lp) - 1, 0, g.size - 2))
-        f = float(np.clip((w_lp - g[i]) / (g[i + 1] - g[i]), 0.0, 1.0))
-        return np.asarray((1.0 - f) * self.K[i] + f * self.K[i + 1])
+        return scheduled(self.grid, self.K, w_lp)
 
     def _forces(self, obs: Array, w: Array, state: Any) -> tuple[Array, Any]:
         if obs.shape[0] != 1:

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.metrics import EpisodeTrace, _rms, rollout
+from agents.metrics import EpisodeTrace, rms, rollout
 
 Array = NDArray[np.float64]
 DEFAULT_CRITICALS_RPM = {"LP": (2756.0, 4113.0, 8173.0), "HP": (3172.0, 6479.0)}
@@ -115,8 +115,8 @@ def speed_metrics(tr: SpeedTrace, band: float = 0.01, crit_band: float = 0.05,
         "overshoot": max(0.0, float(np.max(tr.lp_rpm)) - t_l) / t_l if tr.t.size else 0.0,
         "unstable_time_s": dt * int(np.count_nonzero(tr.growth > 0)),
         "crossing_peak_m": float(radial[near].max()) if near.any() else float("nan"),
-        "crossing_rms_m": _rms(x[near]) if near.any() else float("nan"),
-        "nonsync_rms_m": _rms(tr.residual), "effort": _rms(tr.force),
+        "crossing_rms_m": rms(x[near]) if near.any() else float("nan"),
+        "nonsync_rms_m": rms(tr.residual), "effort": rms(tr.force),
         "failure": float(tr.status in ("rub", "diverged"))}
 
 

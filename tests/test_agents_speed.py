@@ -202,3 +202,19 @@ def test_v2_checks_its_floor_and_v1_never_rides_the_band() -> None:
         gym.make("DualRotorSealSpeed-v2", hp_floor=1.2)
     agent = make_agent("planner", gym.make("DualRotorSealSpeed-v1"))
     assert agent.hp_floor == 1.05  # > BAND_RATIO: rule 4 is off (choose never runs it)
+
+
+def test_one_interpolation_rule_for_scalars_and_matrices() -> None:
+    from agents.scheduled import scheduled
+
+    grid = np.array([100.0, 200.0, 400.0])  # rad/s
+    vals = np.array([[1.0, 2.0], [3.0, 6.0], [7.0, 14.0]])
+    # closed form (dyadic numbers: exact): a quarter of the way, on a grid point, the ends
+    np.testing.assert_array_equal(scheduled(grid, vals, 250.0), [4.0, 8.0])
+    np.testing.assert_array_equal(scheduled(grid, vals, 200.0), [3.0, 6.0])
+    np.testing.assert_array_equal(scheduled(grid, vals, 50.0), vals[0])
+    np.testing.assert_array_equal(scheduled(grid, vals, 900.0), vals[-1])
+    # scalar rows alike, and np.interp's answer to round-off (another formula)
+    ws = np.linspace(50.0, 450.0, 41)
+    got = [float(scheduled(grid, vals[:, 0], w)) for w in ws]
+    np.testing.assert_allclose(got, np.interp(ws, grid, vals[:, 0]), rtol=1e-15, atol=0)
