@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
+import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
@@ -99,6 +100,41 @@ class ProgressBar(BaseCallback):
 
     def _on_training_end(self) -> None:
         self._bar.close()
+
+
+class CriticWarmup(BaseCallback):
+    """Freeze the actor (its layers and the exploration ``log_std``) for the first
+    ``steps`` env steps of a run, so that only the critic learns from those rollouts.
+
+    For a warm start (``init_from``, e.g. a behaviour-cloned policy): the source's critic
+    was fitted under other reward statistics (``VecNormalize``'s start afresh), and PPO's
+    first updates with a wrong critic move a good actor away from where it started. The
+    rollouts are still played by the (frozen) actor with its exploration noise."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = int(steps)
+
+    def _actor_params(self) -> list[Any]:
+        pol: Any = self.model.policy
+        out = [*pol.action_net.parameters(), *pol.mlp_extractor.policy_net.parameters()]
+        if isinstance(getattr(pol, "log_std", None), torch.nn.Parameter):
+            out.append(pol.log_std)
+        return out
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:  # runs before the update of this rollout
+        frozen = self.num_timesteps <= self.steps
+        for p in self._actor_params():
+            p.requires_grad_(not frozen)
+            if frozen:
+                p.grad = None
+
+    def _on_training_end(self) -> None:
+        for p in self._actor_params():
+            p.requires_grad_(True)
 
 
 class RolloutLog(BaseCallback):

@@ -125,6 +125,11 @@ class PPOConfig:
         (default: random initialisation). Everything else is this config's: the env and
         its kwargs, the step schedule from ``learning_rate``, the exploration std from the
         loaded ``log_std``, fresh reward statistics.
+    critic_warmup : int
+        Env steps at the start of the run during which the actor (its layers and
+        ``log_std``) is frozen and only the critic learns (default 0), >= 0: for a warm
+        start whose critic was fitted under other reward statistics
+        (:class:`agents.ppo_callbacks.CriticWarmup`).
     """
 
     env_id: str = DEFAULT_ENV_ID
@@ -156,10 +161,11 @@ class PPOConfig:
     use_sde: bool = True
     sde_sample_freq: int = -1
     init_from: str | None = None
+    critic_warmup: int = 0
 
     def __post_init__(self) -> None:
         ints = {"total_timesteps": 1, "seed": 0, "n_envs": 1, "n_steps": 2, "batch_size": 2,
-                "n_epochs": 1, "checkpoint_every": 0, "torch_threads": 1}
+                "n_epochs": 1, "checkpoint_every": 0, "torch_threads": 1, "critic_warmup": 0}
         for name, lo in ints.items():
             ival = getattr(self, name)
             if isinstance(ival, bool) or not isinstance(ival, int) or ival < lo:

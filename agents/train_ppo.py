@@ -77,6 +77,7 @@ from agents.ppo_callbacks import (
     CHECKPOINT_DIR,
     LOG_FILE,
     Checkpoints,
+    CriticWarmup,
     ProgressBar,
     RolloutLog,
     latest_checkpoint,
@@ -261,6 +262,8 @@ def _callbacks(cfg: PPOConfig, out: Path, meta: dict[str, Any], progress: bool
                ) -> CallbackList:
     """The training log, the checkpoints (``checkpoint_every``) and the progress bar."""
     callbacks: list[BaseCallback] = [RolloutLog(out / LOG_FILE)]
+    if cfg.critic_warmup:
+        callbacks.append(CriticWarmup(cfg.critic_warmup))
     if cfg.checkpoint_every:
         callbacks.append(Checkpoints(out / CHECKPOINT_DIR, cfg.checkpoint_every, meta))
     if progress:

@@ -111,3 +111,36 @@ def test_bad_arguments_are_clear_errors(tmp_path: Path) -> None:
         pretrain(TINY, "ramp", tmp_path, steps=0)
     with pytest.raises(ValueError, match="unknown agent"):
         pretrain(TINY, "nobody", tmp_path, steps=2, progress=False)
+
+
+def test_critic_warmup_freezes_the_actor_only(tmp_path: Path) -> None:
+    # 2 envs x 32 steps = 64 steps per rollout: with a warm-up of 64 steps the first
+    # update changes the critic only; the second (steps 65-128) the actor too
+    from agents.train_ppo import train
+
+    def actor_and_critic(model: Any) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
+        pol = model.policy
+        act = [*pol.action_net.parameters(), *pol.mlp_extractor.policy_net.parameters(),
+               pol.log_std]
+        crit = [*pol.value_net.parameters(), *pol.mlp_extractor.value_net.parameters()]
+        return [p.detach().clone() for p in act], [p.detach().clone() for p in crit]
+
+    from agents.train_ppo import _model, make_venv
+
+    # constant step: a linear schedule reaches 0 at the end of a one-rollout run
+    cfg = dataclasses.replace(TINY, use_sde=False, critic_warmup=64, lr_schedule="constant")
+    start, env = _model(cfg, make_venv(cfg), None, None, 0)
+    a0, c0 = actor_and_critic(start)
+    env.close()
+    m1 = train(cfg, tmp_path / "one", progress=False)  # one rollout, inside the warm-up
+    m1.get_env().close()  # type: ignore[union-attr]
+    a1, c1 = actor_and_critic(m1)
+    assert all(torch.equal(a, b) for a, b in zip(a0, a1, strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(c0, c1, strict=True))
+    m2 = train(dataclasses.replace(cfg, total_timesteps=128), tmp_path / "two", progress=False)
+    m2.get_env().close()  # type: ignore[union-attr]
+    a2, _ = actor_and_critic(m2)
+    assert not all(torch.equal(a, b) for a, b in zip(a0, a2, strict=True))
+    assert all(p.requires_grad for p in m2.policy.parameters())
+    with pytest.raises(ValueError, match="critic_warmup"):
+        PPOConfig(critic_warmup=-1)
