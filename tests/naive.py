@@ -9,9 +9,14 @@ the seal (``tests/seal_reference.py``), the constant-speed Newmark engine (the P
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import scipy.linalg as sla
 from seal_reference import compression, face_state
 
+from dualrotor_gym.dynamics.excitation import unbalance_force
+from dualrotor_gym.dynamics.seal import seal_load
 from dualrotor_gym.kernels.newmark import BETA, GAMMA
 
 
@@ -111,3 +116,23 @@ def observe_sensors(y: np.ndarray, yd: np.ndarray | None, noise_y: np.ndarray | 
     if action is not None:
         parts.append(action)
     return np.concatenate(parts).astype(np.float32)
+
+
+def restart_acceleration(plant: Any) -> np.ndarray:
+    """``a = M^-1 (F - D v - K_eff q)`` of a ``SpeedPlant`` at its speeds now and its rates
+    ``plant.rate`` (``D = C + wL G_LP + wH G_HP``, ``K_eff = K + wL' G_LP + wH' G_HP``, ``F``
+    the actuator, unbalance and seal loads): the NumPy formula the single speed env ran
+    before the kernel, term by term in the same order."""
+    M, C, K, g_lp, g_hp = plant.mats
+    w, wd = plant.speed, plant.rate
+    f = plant.act_rows.T @ plant.f_act
+    for u, rx, ry in zip(plant.unbalance, plant.unb_rows_x, plant.unb_rows_y, strict=True):
+        k = 0 if u.rotor == "LP" else 1
+        fx, fy = unbalance_force(u, float(plant.theta[k]), float(w[k]), float(wd[k]))
+        f += rx * fx + ry * fy
+    f += plant.Ts.T @ seal_load(plant.Ts @ plant.q, plant.Ts @ plant.v, float(w[0]),
+                                float(w[1]), plant.params)
+    q, v = plant.q, plant.v
+    dv = C @ v + w[0] * (g_lp @ v) + w[1] * (g_hp @ v)
+    kq = K @ q + wd[0] * (g_lp @ q) + wd[1] * (g_hp @ q)
+    return sla.lu_solve(sla.lu_factor(M), f - dv - kq, check_finite=False)

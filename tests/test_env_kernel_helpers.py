@@ -179,31 +179,63 @@ def test_batched_kernel_refuses_bad_block_bounds(bounds) -> None:
     np.testing.assert_array_equal(vec._state["q"], q)
 
 
-def _plant_after(steps: int, replace_q: bool) -> tuple[np.ndarray, ...]:
+def _env_step_unpacked(p) -> int:
+    """``env_step`` itself on the plant's state arrays (what ``env_step_packed`` slices off
+    the buffer), called with every array as its own argument."""
+    return int(ek.env_step(
+        *p.kernel_matrices(), p.dt, p.w[0], p.w[1], p.q, p.v, p.a, p.theta, p.g, p.jac,
+        p.jpiv, p.jrate, p.n_sub, p.unb_mag, p.unb_phase, p.unb_rotor, p.f_act, p.u_cmd,
+        p.lag, *p.seal_args, p.newton_tol, p.max_newton, p.sens_rows, p.divergence_limit,
+        p.y, p.yd, p.ys, p.z, p.mu_track, p.resid, p.stats, p.info))
+
+
+def _plant_after(steps: int, packed: bool) -> tuple[np.ndarray, ...]:
     """A seal env's plant after ``steps`` control steps with fixed random forces, through
-    the packed kernel call or (``replace_q``: ``plant.q`` rebound to a copy, which the
-    plant must notice) the unpacked one; its state arrays afterwards."""
+    its own (packed) kernel call or ``env_step`` with the arrays; its state afterwards."""
     from dualrotor_gym.envs.seal_env import DualRotorSealEnv
 
     env = DualRotorSealEnv(k_s=4e7)
     env.reset(seed=3)
     p = env.plant
-    if replace_q:
-        p.q = p.q.copy()
     rng = np.random.default_rng(8)
     for _ in range(steps):
         p.u_cmd[:] = rng.uniform(-200.0, 200.0, p.u_cmd.size)
-        assert p.advance() == ek.OK
-    assert (p._kargs[0] is ek.env_step_packed) != replace_q  # the path meant
+        assert (p.advance() if packed else _env_step_unpacked(p)) == ek.OK
+    if packed:
+        assert p._kargs[0] is ek.env_step_packed
     return tuple(getattr(p, k).copy() for k in (*ek.PACKED, "jpiv"))
 
 
 def test_packed_state_kernel_equals_env_step_bit_for_bit() -> None:
     """env_step_packed slices its buffer into env_step's arrays: the same arithmetic on the
-    same values, so every state array agrees to the bit with the unpacked call (which the
-    plant falls back to when a state attribute no longer is a view of its buffer)."""
-    for a, b in zip(_plant_after(30, False), _plant_after(30, True), strict=True):
+    same values, so every state array agrees to the bit with the unpacked call."""
+    for a, b in zip(_plant_after(30, True), _plant_after(30, False), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_plant_state_views_are_not_rebound_and_survive_copies() -> None:
+    """The plant steps its state buffer, so rebinding a state attribute (which the kernel
+    would no longer see) is refused; a pickled or deep-copied plant gets its views back and
+    steps exactly as the original."""
+    import copy
+    import pickle
+
+    from dualrotor_gym.envs.seal_env import DualRotorSealEnv
+
+    env = DualRotorSealEnv(k_s=4e7)
+    env.reset(seed=3)
+    p = env.plant
+    with pytest.raises(AttributeError, match="q"):
+        p.q = p.q.copy()
+    p.q[:] = p.q  # writing into the view is the way
+    for clone in (pickle.loads(pickle.dumps(p)), copy.deepcopy(p)):
+        assert clone.q.base is clone._packed and clone._packed is not p._packed
+        saved = p._packed.copy(), p.jpiv.copy()
+        for plant in (p, clone):
+            plant.u_cmd[:] = 50.0
+            assert plant.advance() == ek.OK
+        np.testing.assert_array_equal(clone._packed, p._packed)
+        p._packed[:], p.jpiv[:] = saved  # the next clone starts where this one did
 
 
 def test_packed_state_buffer_of_the_wrong_size_is_refused() -> None:

@@ -28,7 +28,6 @@ from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.fe.assembly import RotorSystem
 
 Array = NDArray[np.float64]
-_step_kernel = cast(Callable[..., int], _ek.env_step)
 _packed_kernel = cast(Callable[..., int], _ek.env_step_packed)
 STATUS = {_ek.OK: "ok", _ek.NON_FINITE: "non-finite state",
           _ek.NO_CONVERGENCE: "Newton did not converge", _ek.DIVERGED: "divergence_limit"}
@@ -303,29 +302,32 @@ class SealPlant:
     def _kernel_call(self) -> tuple[Callable[..., int], tuple[Any, ...]]:
         """The kernel and its arguments, gathered once (:meth:`__setattr__` drops them
         whenever an attribute is set): :func:`~dualrotor_gym.envs._kernels.step.
-        env_step_packed` with the state buffer while the state attributes are its views
-        (always, unless one was replaced by another array), else
-        :func:`~dualrotor_gym.envs._kernels.step.env_step` with the attributes."""
-        common = (self.n_sub, self.unb_mag, self.unb_phase, self.unb_rotor)
-        buf = self._packed
-        if all(getattr(self, k) is v and v.base is buf for k, v in self._views.items()):
-            return _packed_kernel, (*self.kernel_matrices(), self.sens_rows, self._packed,
-                                    self.jpiv, self.dt, self.w[0], self.w[1], *common,
-                                    self.lag, *self.seal_args, self.newton_tol,
-                                    self.max_newton, self.divergence_limit, self.mu_track)
-        return _step_kernel, (
-            *self.kernel_matrices(), self.dt, self.w[0], self.w[1], self.q, self.v, self.a,
-            self.theta, self.g, self.jac, self.jpiv, self.jrate, *common, self.f_act,
-            self.u_cmd, self.lag, *self.seal_args, self.newton_tol, self.max_newton,
-            self.sens_rows, self.divergence_limit, self.y, self.yd, self.ys, self.z,
-            self.mu_track, self.resid, self.stats, self.info)
+        env_step_packed` with the state buffer, whose views the state attributes are."""
+        return _packed_kernel, (*self.kernel_matrices(), self.sens_rows, self._packed,
+                                self.jpiv, self.dt, self.w[0], self.w[1], self.n_sub,
+                                self.unb_mag, self.unb_phase, self.unb_rotor, self.lag,
+                                *self.seal_args, self.newton_tol, self.max_newton,
+                                self.divergence_limit, self.mu_track)
 
     def __setattr__(self, name: str, value: Any) -> None:
         """Set an attribute; any but ``_kargs`` drops the gathered kernel arguments (the
-        state arrays are written in place, so stepping keeps them)."""
+        state arrays are written in place, so stepping keeps them). The state arrays
+        (``q``, ``v``, ``a``, ...) are views of one buffer that the kernel steps: they are
+        written into (``plant.q[:] = ...``), never rebound (AttributeError)."""
+        views = self.__dict__.get("_views")
+        if views is not None and name in views and value is not views[name]:
+            raise AttributeError(f"SealPlant.{name} is a view of the plant's state buffer: "
+                                 f"write into it (plant.{name}[...] = ...), do not rebind it")
         object.__setattr__(self, name, value)
         if name != "_kargs":
             object.__setattr__(self, "_kargs", None)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickling (or ``copy.deepcopy``): the state attributes made views of the
+        restored buffer again (a pickle stores each array on its own)."""
+        self.__dict__.update(state)
+        views = packed_views(self._packed, self.q.size, self.f_act.size, self.y.size)
+        self.__dict__.update(views, _views=views, _kargs=None)
 
     def physical_state(self) -> tuple[Array, Array]:
         """Physical displacements and velocities now (m, rad; m/s, rad/s)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, SupportsFloat, cast
 
 import numpy as np
@@ -12,9 +13,8 @@ from numpy.typing import NDArray
 
 from dualrotor_gym.analysis.modal import rpm_to_rad_s
 from dualrotor_gym.analysis.stability import stability_vs_speed
-from dualrotor_gym.dynamics.excitation import unbalance_force
-from dualrotor_gym.dynamics.seal import seal_load
 from dualrotor_gym.envs._kernels import speed as _sk
+from dualrotor_gym.envs._kernels import speed_restart as _sr
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._rotor import resolve_system
 from dualrotor_gym.envs.params import check_value, sample
@@ -23,6 +23,7 @@ from dualrotor_gym.envs.seal_env import DualRotorSealEnv
 from dualrotor_gym.errors import ParameterError
 
 _speed_kernel = _sk.speed_env_step
+_restart_kernel = cast(Callable[..., int], _sr.restart_acceleration)
 BANDS = ("reduced", "full", "none")
 #: with ``independent_hp`` the HP speed is kept >= this x the LP speed (the seal model is
 #: coarse near equal speeds, where its sliding speed vanishes); an env's ``hp_floor``
@@ -52,7 +53,9 @@ class SpeedPlant(SealPlant):
         g_lp = m.G["LP"]
         self.mats = (_f64(m.M), _f64(m.C), _f64(m.K), _f64(g_lp),
                      _f64(m.G.get("HP", np.zeros_like(g_lp))))
-        self.M_lu = sla.lu_factor(m.M)  # M's LU, once: restart_acceleration solves with it
+        lu, piv = sla.lu_factor(m.M)  # M's LU, once: restart_acceleration solves with it
+        # in the kernel's layout: the Fortran-order factors' memory and 1-based pivots
+        self.M_lu = (np.ascontiguousarray(lu.T), (piv + 1).astype(np.int32))
         self.speed = np.array(self.w, dtype=np.float64)
         self.rate = np.zeros(2)
         self.rate_prev = np.zeros(2)
@@ -64,20 +67,13 @@ class SpeedPlant(SealPlant):
         self.rate_prev[:] = 0.0
 
     def restart_acceleration(self) -> None:
-        """``a = M^-1 (F - D v - K_eff q)`` at the speeds now and the rates ``self.rate``."""
-        _, C, K, g_lp, g_hp = self.mats
-        w, wd = self.speed, self.rate
-        f = self.act_rows.T @ self.f_act
-        for u, rx, ry in zip(self.unbalance, self.unb_rows_x, self.unb_rows_y, strict=True):
-            k = 0 if u.rotor == "LP" else 1
-            fx, fy = unbalance_force(u, float(self.theta[k]), float(w[k]), float(wd[k]))
-            f += rx * fx + ry * fy
-        f += self.Ts.T @ seal_load(self.Ts @ self.q, self.Ts @ self.v, float(w[0]),
-                                   float(w[1]), self.params)
-        q, v = self.q, self.v  # D v and K_eff q as matrix-vector products (no n x n sums)
-        dv = C @ v + w[0] * (g_lp @ v) + w[1] * (g_hp @ v)
-        kq = K @ q + wd[0] * (g_lp @ q) + wd[1] * (g_hp @ q)
-        self.a[:] = sla.lu_solve(self.M_lu, f - dv - kq, check_finite=False)
+        """``a = M^-1 (F - D v - K_eff q)`` at the speeds now and the rates ``self.rate``
+        (numba kernel :func:`~dualrotor_gym.envs._kernels.speed_restart.
+        restart_acceleration`; its NumPy twin is in tests/naive.py)."""
+        _restart_kernel(*self.mats[1:], self.act_rows, self.unb_rows_x, self.unb_rows_y,
+                        self.Ts, *self.M_lu, self.speed, self.rate, self.q, self.v, self.a,
+                        self.theta, self.f_act, self.unb_mag, self.unb_phase, self.unb_rotor,
+                        *self.seal_args)
 
     def advance(self) -> int:
         """One control step at rates ``self.rate`` with forces ``self.u_cmd``; a status."""

@@ -16,9 +16,8 @@ applied to the batch elementwise, so the results equal the single env's bit for 
 ``reset`` on a template env with the env's generator (as
 :class:`~dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv`, whose reset and info
 machinery this class reuses); a step whose commanded rate differs from the previous one
-restarts the acceleration through the template plant's
-:meth:`~dualrotor_gym.envs.speed_env.SpeedPlant.restart_acceleration` on that env's rows
-(Python, ~0.1 ms an env).
+first restarts that env's acceleration inside the same kernel call (the single env's
+:func:`~dualrotor_gym.envs._kernels.speed_restart.restart_acceleration` on its rows).
 """
 
 from __future__ import annotations
@@ -75,7 +74,6 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         self._start = np.zeros((n, 2))
         self._target = np.zeros((n, 2))
         self._grid = np.zeros((n, *t.grid_growth.shape))
-        self._last = np.zeros(n, dtype=object)  # per env: (params, unbalance)
         self._target_rpm = np.zeros(n)
 
     # ------------------------------------------------------------------ resets
@@ -86,7 +84,6 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
             self._speed[k][i] = getattr(p, k)
         self._start[i], self._target[i] = t.start_speed, t.target_speed
         self._grid[i] = t.grid_growth
-        self._last[i] = (p.params, p.unbalance)
         self._target_rpm[i] = t.episode["target_rpm"]
 
     # ------------------------------------------------------------------ stepping
@@ -114,22 +111,6 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         rate[active, 0], rate[active, 1] = rate_l[active], rate_h[active]
         return env_clip
 
-    def _restart(self, rows: NDArray[np.intp]) -> None:
-        """The template plant's ``restart_acceleration`` on the rows ``rows``."""
-        p = cast(SpeedPlant, self.template.plant)
-        st, sp = self._state, self._speed
-        saved = (p.q, p.v, p.a, p.theta, p.f_act, p.speed, p.rate, p.params, p.unbalance)
-        try:
-            for i in rows:
-                p.q, p.v, p.a, p.theta, p.f_act = (st[k][i] for k in
-                                                   ("q", "v", "a", "theta", "f_act"))
-                p.speed, p.rate = sp["speed"][i], sp["rate"][i]
-                p.params, p.unbalance = self._last[i]
-                p.restart_acceleration()
-        finally:
-            (p.q, p.v, p.a, p.theta, p.f_act, p.speed, p.rate, p.params,
-             p.unbalance) = saved
-
     def step(self, actions: Any) -> tuple[NDArray[np.float32], NDArray[np.float64],
                                           NDArray[np.bool_], NDArray[np.bool_],
                                           dict[str, Any]]:
@@ -146,12 +127,11 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         active = ~resetting
         env_clip = self._rates(a[:, :ns], active)
         sp = self._speed
-        changed = active & np.any(sp["rate"] != sp["rate_prev"], axis=1)
-        self._restart(np.flatnonzero(changed))
+        restart = active & np.any(sp["rate"] != sp["rate_prev"], axis=1)
         sp["rate_prev"][active] = sp["rate"][active]
         st = self._state
         st["u_cmd"][active] = force[active] * t.force_limit
-        self._kernel(active)
+        self._kernel(active, restart)
         self._t[active] += t.control_dt
         self._steps[active] += 1
         ok = active & (self._codes == _ek.OK)
@@ -181,7 +161,7 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
             total += v
         return total
 
-    def _kernel(self, active: NDArray[np.bool_]) -> None:
+    def _kernel(self, active: NDArray[np.bool_], restart: NDArray[np.bool_]) -> None:
         p = cast(SpeedPlant, self.template.plant)
         st, sp = self._state, self._speed
         assert self._seal is not None
@@ -189,9 +169,10 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
             split = self.num_envs > 1 and numba.get_num_threads() > 1
             self._choice = KernelChoice(self.parallel, split)
         self._choice.run(
-            (_batch, _batch_parallel), active, self._codes, *p.mats, p.unb_rows_x,
-            p.unb_rows_y, p.act_rows, p.TsT, p.Ts, p.dt, sp["speed"], sp["rate"], st["q"],
-            st["v"], st["a"], st["theta"], st["g"], p.n_sub, self._unb_mag, p.unb_phase,
+            (_batch, _batch_parallel), active, restart, self._codes, *p.mats,
+            p.unb_rows_x, p.unb_rows_y, p.act_rows, p.TsT, p.Ts, *p.M_lu, p.dt, sp["speed"],
+            sp["rate"], st["q"], st["v"], st["a"], st["theta"], st["g"], p.n_sub,
+            self._unb_mag, p.unb_phase,
             p.unb_rotor, st["f_act"], st["u_cmd"], p.lag, *self._seal, p.newton_tol,
             p.max_newton, p.sens_rows, p.divergence_limit, st["y"], st["yd"], st["ys"],
             st["z"], p.mu_track, st["resid"], self._stats, self._kinfo)
