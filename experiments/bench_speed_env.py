@@ -1,7 +1,9 @@
-"""Benchmark: env-steps/s of the native ``DualRotorSealSpeed-v1`` vector env vs the single env.
+"""Benchmark: env-steps/s of the native speed-task vector env vs the single env.
 
-Run: ``python experiments/bench_speed_env.py [--steps 400] [--vec-envs 2 8 16]
-[--vec-steps 100] [--repeat 2] [--threading-layer workqueue] [--actions random|max]``.
+Run: ``python experiments/bench_speed_env.py [--env DualRotorSealSpeed-v2] [--steps 400]
+[--vec-envs 2 8 16] [--vec-steps 100] [--repeat 2] [--threading-layer workqueue]
+[--actions random|max]`` (``experiments/bench_env.py`` runs the same measurement in its
+rounds, ``--speed-envs``).
 
 The style of ``experiments/bench_env.py``: the single env through ``gymnasium.make``
 (default wrappers), the vector env through ``gymnasium.make_vec(...,
@@ -29,7 +31,7 @@ from threadpoolctl import threadpool_limits
 
 import dualrotor_gym  # noqa: F401
 
-ENV = "DualRotorSealSpeed-v1"
+ENV = "DualRotorSealSpeed-v2"
 
 
 def _actions(kind: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -40,8 +42,9 @@ def _actions(kind: str, shape: tuple[int, ...]) -> np.ndarray:
     return np.random.default_rng(0).uniform(-1, 1, shape)
 
 
-def single_rate(n_steps: int, kind: str) -> float:
-    env = gym.make(ENV)
+def single_rate(n_steps: int, kind: str, env_id: str = ENV) -> float:
+    """Steps per wall second of ``gymnasium.make(env_id)`` over ``n_steps`` steps."""
+    env = gym.make(env_id)
     env.reset(seed=0)
     acts = _actions(kind, (n_steps, *(env.action_space.shape or ())))
     env.step(acts[0].astype(np.float32))  # warm-up (compilation)
@@ -51,10 +54,14 @@ def single_rate(n_steps: int, kind: str) -> float:
     return n_steps / (time.perf_counter() - t0)
 
 
-def vector_rate(n_envs: int, n_steps: int, parallel: bool, layer: str | None, kind: str
-                ) -> float:
-    kw: dict[str, Any] = {"parallel": True, "threading_layer": layer} if parallel else {}
-    env = gym.make_vec(ENV, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
+def vector_rate(n_envs: int, n_steps: int, parallel: bool | None, layer: str | None,
+                kind: str, env_id: str = ENV) -> float:
+    """Env-steps per wall second of the native vector env (``parallel``: the kernel forced
+    serial / ``prange``, None: the env's own choice by measured time)."""
+    kw: dict[str, Any] = {"parallel": parallel}
+    if parallel is not False:
+        kw["threading_layer"] = layer
+    env = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
     env.reset(seed=0)
     acts = _actions(kind, (n_steps, *(env.action_space.shape or ())))
     env.step(acts[0].astype(np.float32))
@@ -66,6 +73,7 @@ def vector_rate(n_envs: int, n_steps: int, parallel: bool, layer: str | None, ki
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--env", default=ENV)
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--vec-envs", type=int, nargs="*", default=[2, 8, 16])
     ap.add_argument("--vec-steps", type=int, default=100)
@@ -74,17 +82,18 @@ def main() -> None:
                     choices=(None, "workqueue", "omp", "tbb"))
     ap.add_argument("--actions", choices=("random", "max"), default="random")
     a = ap.parse_args()
-    print(f"load average before: {os.getloadavg()}", flush=True)
+    print(f"{a.env}, {a.actions} actions; load average before: {os.getloadavg()}", flush=True)
     with threadpool_limits(1):
         best: dict[str, float] = {}
         for _ in range(a.repeat):
-            best["single"] = max(best.get("single", 0.0), single_rate(a.steps, a.actions))
+            best["single"] = max(best.get("single", 0.0),
+                                 single_rate(a.steps, a.actions, a.env))
             for n in a.vec_envs:
                 for par in (False, True):
                     k = f"vec{n}-{'parallel' if par else 'serial'}"
                     best[k] = max(best.get(k, 0.0),
                                   vector_rate(n, a.vec_steps, par, a.threading_layer,
-                                              a.actions))
+                                              a.actions, a.env))
     s = best["single"]
     for k, v in best.items():
         print(f"{k:20s} {v:9.0f} env-steps/s   {v / s:5.2f}x single", flush=True)

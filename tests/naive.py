@@ -9,6 +9,7 @@ the seal (``tests/seal_reference.py``), the constant-speed Newmark engine (the P
 
 from __future__ import annotations
 
+import bisect
 from typing import Any
 
 import numpy as np
@@ -136,3 +137,21 @@ def restart_acceleration(plant: Any) -> np.ndarray:
     dv = C @ v + w[0] * (g_lp @ v) + w[1] * (g_hp @ v)
     kq = K @ q + wd[0] * (g_lp @ q) + wd[1] * (g_hp @ q)
     return sla.lu_solve(sla.lu_factor(M), f - dv - kq, check_finite=False)
+
+
+def grid_growth(grid_lp: np.ndarray, grid_ratio: np.ndarray, growth: np.ndarray, lp: float,
+                hp: float) -> float:
+    """Bilinear interpolation of ``growth`` at LP speed ``lp`` and ratio ``hp / lp``, clamped
+    to the grid, in plain floats with :mod:`bisect` (the version the speed envs ran before
+    the kernel)."""
+    gl, gr = grid_lp, grid_ratio
+    x = min(max(float(lp), float(gl[0])), float(gl[-1]))
+    y = min(max(float(hp) / float(lp), float(gr[0])), float(gr[-1]))
+    i = min(max(bisect.bisect_left(gl, x) - 1, 0), len(gl) - 2)
+    j = min(max(bisect.bisect_left(gr, y) - 1, 0), len(gr) - 2)
+    x0, x1, y0, y1 = float(gl[i]), float(gl[i + 1]), float(gr[j]), float(gr[j + 1])
+    tx, ty = (x - x0) / (x1 - x0), (y - y0) / (y1 - y0)
+    g00, g10 = float(growth[i, j]), float(growth[i + 1, j])
+    g01, g11 = float(growth[i, j + 1]), float(growth[i + 1, j + 1])
+    return ((1 - tx) * (1 - ty) * g00 + tx * (1 - ty) * g10 + (1 - tx) * ty * g01
+            + tx * ty * g11)

@@ -68,6 +68,10 @@ TWINS = {
     "envs/_kernels/newton.py:_newton_matrix":
         "tests/test_env_kernel_helpers.py::test_newton_matrix_is_plain_sums_bit_for_bit",
     "envs/_kernels/newton.py:contact_state": f"{HERE}::test_contact_state",
+    "envs/_kernels/speed_restart.py:restart_acceleration": f"{HERE}::test_restart_acceleration",
+    "envs/_kernels/speed_restart.py:_lu_solve": f"{HERE}::test_restart_acceleration",
+    "envs/_kernels/speed_grid.py:grid_growth": f"{HERE}::test_grid_growth",
+    "envs/_kernels/speed_grid.py:grid_growth_batch": f"{HERE}::test_grid_growth",
     "envs/_kernels/speed.py:speed_env_step":
         "tests/test_env_speed.py::test_fixed_rate_equals_simulate_speed_ramp",
     "envs/_kernels/step.py:_seal_rows":
@@ -317,3 +321,48 @@ def test_observe_sensors(velocity: bool, noise: bool, action: bool) -> None:
                                 act if action else None)
     assert np.any(np.abs(y * 1e5) > 1.5)  # the clip is exercised
     np.testing.assert_array_equal(obs, ref)
+
+
+@pytest.mark.parametrize("quadrature", ["fixed", "adaptive"])
+def test_restart_acceleration(quadrature: str) -> None:
+    """The restart kernel against the NumPy formula along a run-up with random rates and
+    damper forces (so every term is nonzero): the same dgemv / dgetrs calls on the same
+    layouts and the same elementwise operations in the same order, so equal bit for bit
+    (which is what keeps the released Speed-v1 rollouts: experiments/rollout_digests.py)."""
+    import gymnasium as gym
+
+    env = gym.make("DualRotorSealSpeed-v1", control_forces=True, seal_quadrature=quadrature)
+    env.reset(seed=4)
+    p = env.unwrapped.plant
+    rng = np.random.default_rng(5)
+    for _ in range(6):
+        env.step(rng.uniform(-1.0, 1.0, env.action_space.shape).astype(np.float32))
+        p.rate[:] = rng.uniform(-900.0, 900.0, 2)
+        a_now = p.a.copy()
+        expected = naive.restart_acceleration(p)
+        p.restart_acceleration()
+        assert not np.array_equal(p.a, a_now)  # a new acceleration was written
+        np.testing.assert_array_equal(p.a, expected)
+        p.a[:] = a_now  # the env goes on as before
+    env.close()
+
+
+def test_grid_growth() -> None:
+    """The grid interpolation kernels against the plain-float twin, inside the grid and
+    clamped outside it: the same float operations in the same order, bit for bit."""
+    from dualrotor_gym.envs._kernels import speed_grid as sg
+
+    rng = np.random.default_rng(2)
+    lp, ratio = np.linspace(100.0, 1200.0, 8), np.array([0.95, 0.995, 1.05, 1.299, 1.6])
+    growth = rng.normal(size=(3, lp.size, ratio.size))
+    w = np.column_stack([rng.uniform(0.0, 1400.0, 3), np.zeros(3)])
+    w[:, 1] = w[:, 0] * rng.uniform(0.8, 1.8, 3)  # ratios on both sides of the grid too
+    out = np.empty(3)
+    sg.grid_growth_batch(lp, ratio, growth, w, out)
+    for i in range(3):
+        expected = naive.grid_growth(lp, ratio, growth[i], w[i, 0], w[i, 1])
+        assert sg.grid_growth(lp, ratio, growth[i], w[i, 0], w[i, 1]) == expected
+        assert out[i] == expected
+    for x, y in ((lp[3], lp[3] * ratio[2]), (50.0, 40.0), (2000.0, 4000.0)):  # nodes, edges
+        assert sg.grid_growth(lp, ratio, growth[0], x, y) == naive.grid_growth(
+            lp, ratio, growth[0], x, y)

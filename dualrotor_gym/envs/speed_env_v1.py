@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
-import bisect
+from collections.abc import Callable
 from typing import Any, SupportsFloat, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dualrotor_gym.envs._info import sum_terms
+from dualrotor_gym.envs._kernels import speed_grid as _sg
 from dualrotor_gym.envs.params import SPLITS_V1, Value, check_settings
 from dualrotor_gym.envs.speed_env import HP_FLOOR_RATIO, DualRotorSealSpeedEnv, SpeedPlant
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
 from dualrotor_gym.errors import ParameterError
 
+_grid_kernel = cast(Callable[..., float], _sg.grid_growth)
 #: HP / LP speed ratios of the per-episode stability grid (with the operating ratio)
 GRID_RATIOS = (HP_FLOOR_RATIO, 1.6)
 #: LP speeds of the per-episode stability grid across the LP envelope
@@ -190,19 +192,15 @@ class DualRotorSealSpeedV1Env(DualRotorSealSpeedEnv):
 def grid_growth(grid_lp: NDArray[np.float64], grid_ratio: NDArray[np.float64],
                 growth: NDArray[np.float64], lp: float, hp: float) -> float:
     """Bilinear interpolation of ``growth`` (len(grid_lp), len(grid_ratio)) at LP speed
-    ``lp`` (rad/s, same units as ``grid_lp``) and ratio ``hp / lp``, clamped to the
-    grid (plain floats and :mod:`bisect`: it runs every step)."""
-    gl, gr = grid_lp, grid_ratio
-    x = min(max(float(lp), float(gl[0])), float(gl[-1]))
-    y = min(max(float(hp) / float(lp), float(gr[0])), float(gr[-1]))
-    i = min(max(bisect.bisect_left(gl, x) - 1, 0), len(gl) - 2)
-    j = min(max(bisect.bisect_left(gr, y) - 1, 0), len(gr) - 2)
-    x0, x1, y0, y1 = float(gl[i]), float(gl[i + 1]), float(gr[j]), float(gr[j + 1])
-    tx, ty = (x - x0) / (x1 - x0), (y - y0) / (y1 - y0)
-    g00, g10 = float(growth[i, j]), float(growth[i + 1, j])
-    g01, g11 = float(growth[i, j + 1]), float(growth[i + 1, j + 1])
-    return ((1 - tx) * (1 - ty) * g00 + tx * (1 - ty) * g10 + (1 - tx) * ty * g01
-            + tx * ty * g11)
+    ``lp`` (rad/s, same units as ``grid_lp``) and ratio ``hp / lp``, clamped to the grid
+    (numba kernel :func:`dualrotor_gym.envs._kernels.speed_grid.grid_growth`: it runs
+    every step)."""
+    return float(_grid_kernel(_f64c(grid_lp), _f64c(grid_ratio), _f64c(growth), float(lp),
+                              float(hp)))
+
+
+def _f64c(x: Any) -> NDArray[np.float64]:
+    return np.ascontiguousarray(x, dtype=np.float64)
 
 
 __all__ = ["DualRotorSealSpeedV1Env", "grid_growth"]

@@ -30,11 +30,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dualrotor_gym.envs._info import checked_actions
+from dualrotor_gym.envs._kernels import speed_grid as _sg
 from dualrotor_gym.envs._kernels import speed_vector as _svk
 from dualrotor_gym.envs._kernels import step as _ek
 from dualrotor_gym.envs._threads import KernelChoice
 from dualrotor_gym.envs.speed_env import SpeedPlant
-from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env, grid_growth
+from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env
 from dualrotor_gym.envs.speed_env_v2 import DualRotorSealSpeedV2Env
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
@@ -42,6 +43,7 @@ from dualrotor_gym.errors import ParameterError
 
 _batch = cast(Callable[..., None], _svk.speed_step_batch)
 _batch_parallel = cast(Callable[..., None], _svk.speed_step_batch_parallel)
+_grid_batch = cast(Callable[..., None], _sg.grid_growth_batch)
 _SPEED_STATE = ("speed", "rate", "rate_prev")
 #: per-step info entries equal to the single env's (besides reward_terms and seal)
 COMPARED_INFO = ("t", "status", "clipped", "envelope_clipped", "lp_speed_rpm",
@@ -165,8 +167,8 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         p = cast(SpeedPlant, self.template.plant)
         st, sp = self._state, self._speed
         assert self._seal is not None
-        if self._choice is None:
-            split = self.num_envs > 1 and numba.get_num_threads() > 1
+        if self._choice is None:  # (get_num_threads launches numba's threads: only if needed)
+            split = self.parallel is None and self.num_envs > 1 and numba.get_num_threads() > 1
             self._choice = KernelChoice(self.parallel, split)
         self._choice.run(
             (_batch, _batch_parallel), active, restart, self._codes, *p.mats,
@@ -200,9 +202,8 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
                                zero, zero, zero)
         m = active.copy()
         t = cast(DualRotorSealSpeedV1Env, self.template)
-        growth = np.array([grid_growth(t.grid_lp, t.grid_ratio,
-                                       self._grid[i], float(w[0]), float(w[1]))
-                           for i, w in enumerate(sp["speed"])])
+        growth = np.empty(self.num_envs)
+        _grid_batch(t.grid_lp, t.grid_ratio, self._grid, sp["speed"], growth)
         extra = {"envelope_clipped": np.where(active, env_clip, 0),
                  "lp_speed_rpm": sp["speed"][:, 0] * 30.0 / np.pi,
                  "hp_speed_rpm": sp["speed"][:, 1] * 30.0 / np.pi,

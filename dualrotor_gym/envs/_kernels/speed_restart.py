@@ -106,3 +106,4 @@ def restart_acceleration(C, K, G_lp, G_hp, Ar, Ux, Uy, Ts, lu_t, piv1, w, wd, q,
     for j in range(n):
         a[j] = b[j]
     return info
+
