@@ -1,7 +1,7 @@
 """Benchmark: env steps per second against Gymnasium's ``Pendulum-v1`` and the machine's dgemm.
 
 Run: ``python experiments/bench_env.py [--repeat 3] [--steps 5000] [--vec-steps 200]
-[--vec-envs 16 64 256] [--torch-envs 64] [--json]``.
+[--vec-envs 16 64 256] [--torch-envs 64] [--speed-envs 16] [--speed-only] [--json]``.
 
 One run measures, in rounds that interleave every figure (so that all see the same load
 from other processes; ``--repeat`` rounds, best and spread reported):
@@ -24,7 +24,12 @@ from other processes; ``--repeat`` rounds, best and spread reported):
 - the machine's dgemm rate: ``numpy.matmul`` of two 1000 x 1000 float64 matrices on one
   BLAS thread, the yardstick of the achieved GFLOP/s: a vector env step does ``n_sub``
   products of its ``(N, n_in) @ (n_in, n_out)`` linear operator, ``2 n_sub n_in n_out``
-  flops per env-step (the seal's Newton, the tracker and Python are not counted).
+  flops per env-step (the seal's Newton, the tracker and Python are not counted);
+- the speed task (issue 12; ``--speed-ids``, default ``DualRotorSealSpeed-v2`` and ``-v1``):
+  the single env (``gymnasium.make``) and its native vector env at each ``--speed-envs``
+  size, serial and ``prange`` forced, random actions (so every step restarts every env's
+  acceleration), the functions of ``experiments/bench_speed_env.py``; reported as ratios to
+  the same round's single speed env (target >= 4x). ``--speed-only`` measures these alone.
 
 Vector rates are env-steps (``num_envs * steps``) per wall second over ``--vec-steps``
 steps with random actions after 20 warm-up steps (which include the kernel choice's first
@@ -39,6 +44,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 import warnings
 from typing import Any
@@ -46,6 +52,8 @@ from typing import Any
 import gymnasium as gym
 import numba
 import numpy as np
+from bench_speed_env import single_rate as speed_single_rate  # (experiments/, beside this)
+from bench_speed_env import vector_rate as speed_vector_rate
 from threadpoolctl import ThreadpoolController, threadpool_limits
 
 import dualrotor_gym  # noqa: F401  (registers DualRotorSeal-v0)
@@ -183,8 +191,24 @@ def torch_available() -> bool:
     return True
 
 
+def speed_round(args: argparse.Namespace) -> dict[str, float]:
+    """The speed task's figures once: per env id the single env, then the vector env at
+    each size, serial and parallel (keys ``speed:ID:single``, ``speed:ID:vec_N_KIND``)."""
+    r: dict[str, float] = {}
+    for env_id in args.speed_ids:
+        r[f"speed:{env_id}:single"] = speed_single_rate(args.speed_steps, "random", env_id)
+        for n in args.speed_envs:
+            for par in (False, True):
+                kind = "parallel" if par else "serial"
+                r[f"speed:{env_id}:vec_{n}_{kind}"] = speed_vector_rate(
+                    n, args.speed_vec_steps, par, None, "random", env_id)
+    return r
+
+
 def one_round(args: argparse.Namespace, envs: dict[str, gym.Env]) -> dict[str, float]:
     """Every figure once, in a fixed order (see the module notes)."""
+    if args.speed_only:
+        return speed_round(args)
     r: dict[str, float] = {"dgemm_gflops": dgemm_rate(),
                            "pendulum": steps_per_second(envs["pendulum"], args.steps),
                            "single": steps_per_second(envs["single"], args.steps)}
@@ -206,16 +230,18 @@ def one_round(args: argparse.Namespace, envs: dict[str, gym.Env]) -> dict[str, f
     for m, rate in product_rates(int(n_in), int(n_out)).items():
         r[f"product_{m}_gflops"] = rate
     r["pendulum_after"] = steps_per_second(envs["pendulum"], args.steps)
-    return r
+    return {**r, **speed_round(args)}
 
 
 def summarise(rounds: list[dict[str, float]]) -> dict[str, Any]:
     """Per figure: best, spread (min, max) over the rounds, and ratios to the same round's
     Pendulum-v1 rate (the mean of its two measurements in that round)."""
-    out: dict[str, Any] = {}
+    out: dict[str, Any] = speed_summary(rounds)
+    if "pendulum" not in rounds[0]:  # --speed-only
+        return out
     pend = [0.5 * (r["pendulum"] + r["pendulum_after"]) for r in rounds]
     dg = [r["dgemm_gflops"] for r in rounds]
-    for key in rounds[0]:
+    for key in (k for k in rounds[0] if not k.startswith("speed:")):
         vals = [r[key] for r in rounds]
         e: dict[str, Any] = {"best": max(vals), "min": min(vals)}
         if key not in ("dgemm_gflops", "flops_per_env_step", "reset_s_per_env",
@@ -232,6 +258,30 @@ def summarise(rounds: list[dict[str, float]]) -> dict[str, Any]:
     return out
 
 
+def speed_summary(rounds: list[dict[str, float]]) -> dict[str, Any]:
+    """Per speed figure: best, min over the rounds and (vector rows) the ratios to the same
+    round's single speed env, min and max."""
+    out: dict[str, Any] = {}
+    for key in (k for k in rounds[0] if k.startswith("speed:")):
+        vals = [r[key] for r in rounds]
+        single = [r[key.rsplit(":", 1)[0] + ":single"] for r in rounds]
+        ratios = [v / s for v, s in zip(vals, single, strict=True)]
+        out[key] = {"best": max(vals), "min": min(vals), "x_single": [min(ratios), max(ratios)]}
+    return out
+
+
+def report_speed(s: dict[str, Any]) -> None:
+    """The speed task's rows: env-steps/s (min-best over the rounds) and x single."""
+    for key in (k for k in s if k.startswith("speed:")):
+        _, env_id, what = key.split(":")
+        e = s[key]
+        lo, hi = e["x_single"]
+        target = "  (target >= 4x)" if what != "single" else ""
+        name = f"{env_id} {what.replace('_', ' ')}"
+        print(f"{name:42s} {e['min']:7.0f}-{e['best']:7.0f} env-steps/s  x{lo:5.2f}-{hi:5.2f} "
+              f"single{target}")
+
+
 def crossover(s: dict[str, Any], sizes: list[int]) -> int | None:
     """Smallest size where the prange kernel's best beat the serial one's."""
     for n in sorted(sizes):
@@ -241,6 +291,12 @@ def crossover(s: dict[str, Any], sizes: list[int]) -> int | None:
 
 
 def report(s: dict[str, Any], args: argparse.Namespace) -> None:
+    la = s["load_average"]
+    print(f"load average (1, 5, 15 min) at the start {la['start']}, at the end {la['end']}")
+    if args.speed_only:
+        report_speed(s)
+        return
+
     def row(name: str, key: str, target: str = "") -> None:
         e = s[key]
         lo, hi = e["x_pendulum"]
@@ -282,6 +338,7 @@ def report(s: dict[str, Any], args: argparse.Namespace) -> None:
     c = crossover(s, args.vec_envs)
     where = f"none up to {max(args.vec_envs)}" if c is None else str(c)
     print(f"parallel/serial crossover: {where} envs (smallest size where prange was faster)")
+    report_speed(s)
 
 
 def layer_name() -> str:
@@ -298,15 +355,24 @@ def main() -> None:
     ap.add_argument("--vec-steps", type=int, default=200)
     ap.add_argument("--torch-envs", type=int, nargs="*", default=[64])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--speed-ids", nargs="*",
+                    default=["DualRotorSealSpeed-v2", "DualRotorSealSpeed-v1"])
+    ap.add_argument("--speed-envs", type=int, nargs="*", default=[16])
+    ap.add_argument("--speed-steps", type=int, default=300)
+    ap.add_argument("--speed-vec-steps", type=int, default=40)
+    ap.add_argument("--speed-only", action="store_true")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
+    load_start = os.getloadavg()
     warnings.simplefilter("ignore", DeprecationWarning)  # v0 is out of date (on purpose)
     with threadpool_limits(1, user_api="blas"):
         envs = {"pendulum": gym.make("Pendulum-v1"), "single": gym.make(ID)}
         rounds = [one_round(args, envs) for _ in range(args.repeat)]
     s = summarise(rounds)
-    s["crossover_envs"] = crossover(s, args.vec_envs)
-    s["threadpool_limit_us"] = threadpool_limit_cost()
+    s["load_average"] = {"start": load_start, "end": os.getloadavg()}  # 1, 5, 15 min
+    if not args.speed_only:
+        s["crossover_envs"] = crossover(s, args.vec_envs)
+        s["threadpool_limit_us"] = threadpool_limit_cost()
     if args.json:
         print(json.dumps({"summary": s, "rounds": rounds}))
         return

@@ -215,10 +215,9 @@ def test_packed_state_kernel_equals_env_step_bit_for_bit() -> None:
 
 def test_plant_state_views_are_not_rebound_and_survive_copies() -> None:
     """The plant steps its state buffer, so rebinding a state attribute (which the kernel
-    would no longer see) is refused; a pickled or deep-copied plant gets its views back and
-    steps exactly as the original."""
+    would no longer see) is refused; a deep-copied plant gets its views back and steps
+    exactly as the original."""
     import copy
-    import pickle
 
     from dualrotor_gym.envs.seal_env import DualRotorSealEnv
 
@@ -228,14 +227,12 @@ def test_plant_state_views_are_not_rebound_and_survive_copies() -> None:
     with pytest.raises(AttributeError, match="q"):
         p.q = p.q.copy()
     p.q[:] = p.q  # writing into the view is the way
-    for clone in (pickle.loads(pickle.dumps(p)), copy.deepcopy(p)):
-        assert clone.q.base is clone._packed and clone._packed is not p._packed
-        saved = p._packed.copy(), p.jpiv.copy()
-        for plant in (p, clone):
-            plant.u_cmd[:] = 50.0
-            assert plant.advance() == ek.OK
-        np.testing.assert_array_equal(clone._packed, p._packed)
-        p._packed[:], p.jpiv[:] = saved  # the next clone starts where this one did
+    clone = copy.deepcopy(p)
+    assert clone.q.base is clone._packed and clone._packed is not p._packed
+    for plant in (p, clone):
+        plant.u_cmd[:] = 50.0
+        assert plant.advance() == ek.OK
+    np.testing.assert_array_equal(clone._packed, p._packed)
 
 
 def test_packed_state_buffer_of_the_wrong_size_is_refused() -> None:

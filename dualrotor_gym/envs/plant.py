@@ -323,8 +323,8 @@ class SealPlant:
             object.__setattr__(self, "_kargs", None)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickling (or ``copy.deepcopy``): the state attributes made views of the
-        restored buffer again (a pickle stores each array on its own)."""
+        """``copy.deepcopy`` (and unpickling): the state attributes made views of the copied
+        buffer again (a copy copies each array on its own)."""
         self.__dict__.update(state)
         views = packed_views(self._packed, self.q.size, self.f_act.size, self.y.size)
         self.__dict__.update(views, _views=views, _kargs=None)

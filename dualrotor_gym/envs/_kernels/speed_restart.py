@@ -25,6 +25,8 @@ cacheable, which a ctypes pointer would not).
 
 from __future__ import annotations
 
+from typing import Any
+
 import llvmlite.binding as ll
 import numpy as np
 from numba import njit, types
@@ -38,7 +40,7 @@ _SYMBOL = "dualrotor_gym_scipy_dgetrs"
 ll.add_symbol(_SYMBOL, get_cython_function_address("scipy.linalg.cython_lapack", "dgetrs"))
 _p = types.voidptr
 # dgetrs(trans, n, nrhs, a, lda, ipiv, b, ldb, info): Fortran, every argument by pointer
-_dgetrs = types.ExternalFunction(_SYMBOL, types.void(_p, _p, _p, _p, _p, _p, _p, _p, _p))
+_dgetrs: Any = types.ExternalFunction(_SYMBOL, types.void(_p, _p, _p, _p, _p, _p, _p, _p, _p))
 _TRANS_N = 78  # ord("N")
 
 
