@@ -27,9 +27,11 @@ from other processes; ``--repeat`` rounds, best and spread reported):
   flops per env-step (the seal's Newton, the tracker and Python are not counted);
 - the speed task (issue 12; ``--speed-ids``, default ``DualRotorSealSpeed-v2`` and ``-v1``):
   the single env (``gymnasium.make``) and its native vector env at each ``--speed-envs``
-  size, serial and ``prange`` forced, random actions (so every step restarts every env's
-  acceleration), the functions of ``experiments/bench_speed_env.py``; reported as ratios to
-  the same round's single speed env (target >= 4x). ``--speed-only`` measures these alone.
+  size with the serial kernel, the ``prange`` one (numba's ``workqueue`` layer) and the
+  env's default (``parallel=None``: chosen by measured time), random actions (so every
+  step restarts every env's acceleration), the functions of
+  ``experiments/bench_speed_env.py``; reported as ratios to the same round's single speed
+  env (target >= 4x). ``--speed-only`` measures these alone.
 
 Vector rates are env-steps (``num_envs * steps``) per wall second over ``--vec-steps``
 steps with random actions after 20 warm-up steps (which include the kernel choice's first
@@ -198,10 +200,9 @@ def speed_round(args: argparse.Namespace) -> dict[str, float]:
     for env_id in args.speed_ids:
         r[f"speed:{env_id}:single"] = speed_single_rate(args.speed_steps, "random", env_id)
         for n in args.speed_envs:
-            for par in (False, True):
-                kind = "parallel" if par else "serial"
+            for kind, par in (("serial", False), ("parallel", True), ("auto", None)):
                 r[f"speed:{env_id}:vec_{n}_{kind}"] = speed_vector_rate(
-                    n, args.speed_vec_steps, par, None, "random", env_id)
+                    n, args.speed_vec_steps, par, "workqueue", "random", env_id)
     return r
 
 
