@@ -195,14 +195,19 @@ def torch_available() -> bool:
 
 def speed_round(args: argparse.Namespace) -> dict[str, float]:
     """The speed task's figures once: per env id the single env, then the vector env at
-    each size, serial and parallel (keys ``speed:ID:single``, ``speed:ID:vec_N_KIND``)."""
+    each size, serial, parallel and the env's choice (keys ``speed:ID:single``,
+    ``speed:ID:vec_N_KIND``: env-steps per wall second; ``speed-cpu:...``: per CPU second
+    of the process, all threads, which other processes' load hardly changes)."""
     r: dict[str, float] = {}
     for env_id in args.speed_ids:
-        r[f"speed:{env_id}:single"] = speed_single_rate(args.speed_steps, "random", env_id)
+        wall, cpu = speed_single_rate(args.speed_steps, "random", env_id)
+        r[f"speed:{env_id}:single"], r[f"speed-cpu:{env_id}:single"] = wall, cpu
         for n in args.speed_envs:
             for kind, par in (("serial", False), ("parallel", True), ("auto", None)):
-                r[f"speed:{env_id}:vec_{n}_{kind}"] = speed_vector_rate(
-                    n, args.speed_vec_steps, par, "workqueue", "random", env_id)
+                wall, cpu = speed_vector_rate(n, args.speed_vec_steps, par, "workqueue",
+                                              "random", env_id)
+                r[f"speed:{env_id}:vec_{n}_{kind}"] = wall
+                r[f"speed-cpu:{env_id}:vec_{n}_{kind}"] = cpu
     return r
 
 
@@ -242,7 +247,7 @@ def summarise(rounds: list[dict[str, float]]) -> dict[str, Any]:
         return out
     pend = [0.5 * (r["pendulum"] + r["pendulum_after"]) for r in rounds]
     dg = [r["dgemm_gflops"] for r in rounds]
-    for key in (k for k in rounds[0] if not k.startswith("speed:")):
+    for key in (k for k in rounds[0] if not k.startswith("speed")):
         vals = [r[key] for r in rounds]
         e: dict[str, Any] = {"best": max(vals), "min": min(vals)}
         if key not in ("dgemm_gflops", "flops_per_env_step", "reset_s_per_env",
@@ -263,7 +268,7 @@ def speed_summary(rounds: list[dict[str, float]]) -> dict[str, Any]:
     """Per speed figure: best, min over the rounds and (vector rows) the ratios to the same
     round's single speed env, min and max."""
     out: dict[str, Any] = {}
-    for key in (k for k in rounds[0] if k.startswith("speed:")):
+    for key in (k for k in rounds[0] if k.startswith("speed")):
         vals = [r[key] for r in rounds]
         single = [r[key.rsplit(":", 1)[0] + ":single"] for r in rounds]
         ratios = [v / s for v, s in zip(vals, single, strict=True)]
@@ -272,15 +277,19 @@ def speed_summary(rounds: list[dict[str, float]]) -> dict[str, Any]:
 
 
 def report_speed(s: dict[str, Any]) -> None:
-    """The speed task's rows: env-steps/s (min-best over the rounds) and x single."""
-    for key in (k for k in s if k.startswith("speed:")):
-        _, env_id, what = key.split(":")
+    """The speed task's rows: env-steps per wall second, then per CPU second (min-best
+    over the rounds), and the ratios to the same round's single speed env."""
+    keys = [k for k in s if k.startswith("speed:")] + [k for k in s if k.startswith(
+        "speed-cpu:")]
+    for key in keys:
+        per, (env_id, what) = ("CPU s" if key.startswith("speed-cpu") else "s"), key.split(
+            ":")[1:]
         e = s[key]
         lo, hi = e["x_single"]
-        target = "  (target >= 4x)" if what != "single" else ""
+        target = "  (target >= 4x)" if what != "single" and per == "s" else ""
         name = f"{env_id} {what.replace('_', ' ')}"
-        print(f"{name:42s} {e['min']:7.0f}-{e['best']:7.0f} env-steps/s  x{lo:5.2f}-{hi:5.2f} "
-              f"single{target}")
+        print(f"{name:40s} {e['min']:6.0f}-{e['best']:6.0f} env-steps/{per:5s} "
+              f"x{lo:5.2f}-{hi:5.2f} single{target}")
 
 
 def crossover(s: dict[str, Any], sizes: list[int]) -> int | None:
@@ -359,8 +368,8 @@ def main() -> None:
     ap.add_argument("--speed-ids", nargs="*",
                     default=["DualRotorSealSpeed-v2", "DualRotorSealSpeed-v1"])
     ap.add_argument("--speed-envs", type=int, nargs="*", default=[16])
-    ap.add_argument("--speed-steps", type=int, default=300)
-    ap.add_argument("--speed-vec-steps", type=int, default=40)
+    ap.add_argument("--speed-steps", type=int, default=600)
+    ap.add_argument("--speed-vec-steps", type=int, default=50)
     ap.add_argument("--speed-only", action="store_true")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
