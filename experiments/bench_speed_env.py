@@ -72,6 +72,51 @@ def vector_rate(n_envs: int, n_steps: int, parallel: bool | None, layer: str | N
     return _rates(env, _actions(kind, (n_steps, *(env.action_space.shape or ()))), n_envs)
 
 
+def breakdown(n_envs: int, n_steps: int, env_id: str = ENV) -> dict[str, float]:
+    """Wall us per env-step of the whole step and of its kernel call: the single env
+    (``plant.advance``: restart + kernel) and the serial vector env (its batched kernel
+    call), random actions, after one warm-up step."""
+    spent = [0.0]
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    plant = env.unwrapped.plant  # type: ignore[attr-defined]
+    advance = plant.advance
+    plant.advance = lambda: _timed_call(advance, (), spent)
+    single = _split(env, _actions("random", (n_steps, *(env.action_space.shape or ()))),
+                    spent, 1)
+    venv = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                        parallel=False)
+    venv.reset(seed=0)
+    u = venv.unwrapped
+    kernel = u._kernel  # type: ignore[attr-defined]
+    u._kernel = lambda *a: _timed_call(kernel, a, spent)  # type: ignore[attr-defined]
+    shape = (max(n_steps // n_envs, 5), n_envs, *(venv.single_action_space.shape or ()))
+    vec = _split(venv, _actions("random", shape), spent, n_envs)
+    return {"single_step_us": single[0], "single_kernel_us": single[1],
+            "vec_step_us": vec[0], "vec_kernel_us": vec[1]}
+
+
+def _timed_call(f: Any, args: tuple[Any, ...], spent: list[float]) -> Any:
+    """``f(*args)``, its wall time added to ``spent[0]``."""
+    t0 = time.perf_counter()
+    out = f(*args)
+    spent[0] += time.perf_counter() - t0
+    return out
+
+
+def _split(env: Any, acts: np.ndarray, spent: list[float], n_envs: int
+           ) -> tuple[float, float]:
+    """Wall us per env-step of the steps through ``acts`` and of the part ``spent`` counts
+    (reset after one warm-up step)."""
+    env.step(acts[0].astype(np.float32))
+    spent[0] = 0.0
+    t0 = time.perf_counter()
+    for a in acts:
+        env.step(a.astype(np.float32))
+    n = len(acts) * n_envs
+    return 1e6 * (time.perf_counter() - t0) / n, 1e6 * spent[0] / n
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--env", default=ENV)
@@ -82,6 +127,8 @@ def main() -> None:
     ap.add_argument("--threading-layer", default=None,
                     choices=(None, "workqueue", "omp", "tbb"))
     ap.add_argument("--actions", choices=("random", "max"), default="random")
+    ap.add_argument("--breakdown", type=int, default=0, metavar="N",
+                    help="also split the single and the N-env vector step into kernel / rest")
     a = ap.parse_args()
     print(f"{a.env}, {a.actions} actions; load average before: {os.getloadavg()}", flush=True)
     with threadpool_limits(1):
@@ -98,6 +145,13 @@ def main() -> None:
     s = best["single"]
     for k, v in best.items():
         print(f"{k:20s} {v:9.0f} env-steps/s   {v / s:5.2f}x single", flush=True)
+    if a.breakdown:
+        with threadpool_limits(1):
+            b = breakdown(a.breakdown, a.steps, a.env)
+        print(f"us per env-step (wall): single {b['single_step_us']:.0f}, of which the "
+              f"plant's advance {b['single_kernel_us']:.0f}; vector ({a.breakdown} envs, "
+              f"serial) {b['vec_step_us']:.0f}, of which the kernel call "
+              f"{b['vec_kernel_us']:.0f}")
     print(f"load average after: {os.getloadavg()}")
 
 
