@@ -2,8 +2,9 @@
 
 Run: ``python experiments/bench_speed_env.py [--env DualRotorSealSpeed-v2] [--steps 400]
 [--vec-envs 2 8 16] [--vec-steps 100] [--repeat 2] [--threading-layer workqueue]
-[--actions random|max]`` (``experiments/bench_env.py`` runs the same measurement in its
-rounds, ``--speed-envs``).
+[--actions random|max] [--breakdown 16]`` (``experiments/bench_env.py`` runs the same
+measurement in its rounds, ``--speed-envs``). ``--breakdown N`` also splits the single
+and the ``N``-env serial vector step into the kernel call and the rest.
 
 The style of ``experiments/bench_env.py``: the single env through ``gymnasium.make``
 (default wrappers), the vector env through ``gymnasium.make_vec(...,

@@ -6,7 +6,7 @@ vectorization_mode="vector_entry_point", **kwargs)`` builds
 ``N`` single envs (same seeds and random streams, ``NEXT_STEP`` autoreset, truncation
 after ``max_episode_steps``), with the model built once and a step one call of
 :func:`dualrotor_gym.envs._kernels.speed_vector.speed_step_batch` (``parallel=True``: its
-``prange`` twin) over the per-rotor states. Each rotor runs the single env's kernel on its
+``prange`` twin) over the per-rotor states. Each rotor runs the single env's kernels on its
 rows (``parallel=None``: serial or parallel per step by measured time,
 :class:`~dualrotor_gym.envs._threads.KernelChoice`, as the seal vector env), and the
 rate/envelope rules, observation and reward are the single env's formulas
@@ -174,10 +174,10 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
             (_batch, _batch_parallel), active, restart, self._codes, *p.mats,
             p.unb_rows_x, p.unb_rows_y, p.act_rows, p.TsT, p.Ts, *p.M_lu, p.dt, sp["speed"],
             sp["rate"], st["q"], st["v"], st["a"], st["theta"], st["g"], p.n_sub,
-            self._unb_mag, p.unb_phase,
-            p.unb_rotor, st["f_act"], st["u_cmd"], p.lag, *self._seal, p.newton_tol,
-            p.max_newton, p.sens_rows, p.divergence_limit, st["y"], st["yd"], st["ys"],
-            st["z"], p.mu_track, st["resid"], self._stats, self._kinfo)
+            self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"], st["u_cmd"], p.lag,
+            *self._seal, p.newton_tol, p.max_newton, p.sens_rows, p.divergence_limit,
+            st["y"], st["yd"], st["ys"], st["z"], p.mu_track, st["resid"], self._stats,
+            self._kinfo)
 
     def _observe(self, ok: NDArray[np.bool_], a: NDArray[np.float64]) -> None:
         """v0's observation of the envs that stepped fine, the speeds and target last."""
