@@ -9,9 +9,15 @@ the seal (``tests/seal_reference.py``), the constant-speed Newmark engine (the P
 
 from __future__ import annotations
 
+import bisect
+from typing import Any
+
 import numpy as np
+import scipy.linalg as sla
 from seal_reference import compression, face_state
 
+from dualrotor_gym.dynamics.excitation import unbalance_force
+from dualrotor_gym.dynamics.seal import seal_load
 from dualrotor_gym.kernels.newmark import BETA, GAMMA
 
 
@@ -111,3 +117,41 @@ def observe_sensors(y: np.ndarray, yd: np.ndarray | None, noise_y: np.ndarray | 
     if action is not None:
         parts.append(action)
     return np.concatenate(parts).astype(np.float32)
+
+
+def restart_acceleration(plant: Any) -> np.ndarray:
+    """``a = M^-1 (F - D v - K_eff q)`` of a ``SpeedPlant`` at its speeds now and its rates
+    ``plant.rate`` (``D = C + wL G_LP + wH G_HP``, ``K_eff = K + wL' G_LP + wH' G_HP``, ``F``
+    the actuator, unbalance and seal loads): the NumPy formula the single speed env ran
+    before the kernel, term by term in the same order."""
+    M, C, K, g_lp, g_hp = plant.mats
+    w, wd = plant.speed, plant.rate
+    f = plant.act_rows.T @ plant.f_act
+    for u, rx, ry in zip(plant.unbalance, plant.unb_rows_x, plant.unb_rows_y, strict=True):
+        k = 0 if u.rotor == "LP" else 1
+        fx, fy = unbalance_force(u, float(plant.theta[k]), float(w[k]), float(wd[k]))
+        f += rx * fx + ry * fy
+    f += plant.Ts.T @ seal_load(plant.Ts @ plant.q, plant.Ts @ plant.v, float(w[0]),
+                                float(w[1]), plant.params)
+    q, v = plant.q, plant.v
+    dv = C @ v + w[0] * (g_lp @ v) + w[1] * (g_hp @ v)
+    kq = K @ q + wd[0] * (g_lp @ q) + wd[1] * (g_hp @ q)
+    return sla.lu_solve(sla.lu_factor(M), f - dv - kq, check_finite=False)
+
+
+def grid_growth(grid_lp: np.ndarray, grid_ratio: np.ndarray, growth: np.ndarray, lp: float,
+                hp: float) -> float:
+    """Bilinear interpolation of ``growth`` at LP speed ``lp`` and ratio ``hp / lp``, clamped
+    to the grid, in plain floats with :mod:`bisect` (the version the speed envs ran before
+    the kernel)."""
+    gl, gr = grid_lp, grid_ratio
+    x = min(max(float(lp), float(gl[0])), float(gl[-1]))
+    y = min(max(float(hp) / float(lp), float(gr[0])), float(gr[-1]))
+    i = min(max(bisect.bisect_left(gl, x) - 1, 0), len(gl) - 2)
+    j = min(max(bisect.bisect_left(gr, y) - 1, 0), len(gr) - 2)
+    x0, x1, y0, y1 = float(gl[i]), float(gl[i + 1]), float(gr[j]), float(gr[j + 1])
+    tx, ty = (x - x0) / (x1 - x0), (y - y0) / (y1 - y0)
+    g00, g10 = float(growth[i, j]), float(growth[i + 1, j])
+    g01, g11 = float(growth[i, j + 1]), float(growth[i + 1, j + 1])
+    return ((1 - tx) * (1 - ty) * g00 + tx * (1 - ty) * g10 + (1 - tx) * ty * g01
+            + tx * ty * g11)
