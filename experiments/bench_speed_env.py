@@ -1,14 +1,17 @@
-"""Benchmark: env-steps/s of the native ``DualRotorSealSpeed-v1`` vector env vs the single env.
+"""Benchmark: env-steps/s of the native speed-task vector env vs the single env.
 
-Run: ``python experiments/bench_speed_env.py [--steps 400] [--vec-envs 2 8 16]
-[--vec-steps 100] [--repeat 2] [--threading-layer workqueue] [--actions random|max]``.
+Run: ``python experiments/bench_speed_env.py [--env DualRotorSealSpeed-v2] [--steps 400]
+[--vec-envs 2 8 16] [--vec-steps 100] [--repeat 2] [--threading-layer workqueue]
+[--actions random|max] [--breakdown 16]`` (``experiments/bench_env.py`` runs the same
+measurement in its rounds, ``--speed-envs``). ``--breakdown N`` also splits the single
+and the ``N``-env serial vector step into the kernel call and the rest.
 
 The style of ``experiments/bench_env.py``: the single env through ``gymnasium.make``
 (default wrappers), the vector env through ``gymnasium.make_vec(...,
 vectorization_mode="vector_entry_point")``, serial and ``parallel=True`` (numba ``prange``
 over the rotors, numba's default thread count), random actions drawn beforehand, one BLAS
 thread, resets excluded (the first reset before the clock; episodes are 4000 steps long).
-Prints env-steps/s of each and the ratio to the single env, measured in one run
+Prints env-steps/s (wall) of each and the ratio to the single env, measured in one run
 (``--repeat k``: best of ``k``, the kinds alternating so that they see the same load).
 No timing is asserted anywhere; on the shared development machine say the load
 (``os.getloadavg`` is printed).
@@ -29,43 +32,95 @@ from threadpoolctl import threadpool_limits
 
 import dualrotor_gym  # noqa: F401
 
-ENV = "DualRotorSealSpeed-v1"
+ENV = "DualRotorSealSpeed-v2"
 
 
 def _actions(kind: str, shape: tuple[int, ...]) -> np.ndarray:
-    """Random actions in [-1, 1] (the rate changes every step, so every step restarts the
-    acceleration in Python), or ``"max"``: all +1 (the ramp's constant rate)."""
+    """Random actions in [-1, 1] (the rate changes every step, so every step restarts every
+    env's acceleration), or ``"max"``: all +1 (the ramp's constant rate)."""
     if kind == "max":
         return np.ones(shape)
     return np.random.default_rng(0).uniform(-1, 1, shape)
 
 
-def single_rate(n_steps: int, kind: str) -> float:
-    env = gym.make(ENV)
-    env.reset(seed=0)
-    acts = _actions(kind, (n_steps, *(env.action_space.shape or ())))
-    env.step(acts[0].astype(np.float32))  # warm-up (compilation)
-    t0 = time.perf_counter()
-    for a in acts:
-        env.step(a.astype(np.float32))
-    return n_steps / (time.perf_counter() - t0)
-
-
-def vector_rate(n_envs: int, n_steps: int, parallel: bool, layer: str | None, kind: str
-                ) -> float:
-    kw: dict[str, Any] = {"parallel": True, "threading_layer": layer} if parallel else {}
-    env = gym.make_vec(ENV, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
-    env.reset(seed=0)
-    acts = _actions(kind, (n_steps, *(env.action_space.shape or ())))
+def _rates(env: Any, acts: np.ndarray, n_envs: int) -> tuple[float, float]:
+    """Env-steps per wall second and per CPU second of this process (all its threads) of
+    ``env`` stepped through ``acts`` after one warm-up step (compilation, caches)."""
     env.step(acts[0].astype(np.float32))
+    t0, c0 = time.perf_counter(), time.process_time()
+    for a in acts:
+        env.step(a.astype(np.float32))
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return n_envs * len(acts) / wall, n_envs * len(acts) / cpu
+
+
+def single_rate(n_steps: int, kind: str, env_id: str = ENV) -> tuple[float, float]:
+    """Steps per wall and per CPU second of ``gymnasium.make(env_id)`` over ``n_steps``."""
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    return _rates(env, _actions(kind, (n_steps, *(env.action_space.shape or ()))), 1)
+
+
+def vector_rate(n_envs: int, n_steps: int, parallel: bool | None, layer: str | None,
+                kind: str, env_id: str = ENV) -> tuple[float, float]:
+    """Env-steps per wall and per CPU second of the native vector env (``parallel``: the
+    kernel forced serial / ``prange``, None: the env's own choice by measured time)."""
+    kw: dict[str, Any] = {"parallel": parallel}
+    if parallel is not False:
+        kw["threading_layer"] = layer
+    env = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
+    env.reset(seed=0)
+    return _rates(env, _actions(kind, (n_steps, *(env.action_space.shape or ()))), n_envs)
+
+
+def breakdown(n_envs: int, n_steps: int, env_id: str = ENV) -> dict[str, float]:
+    """Wall us per env-step of the whole step and of its kernel call: the single env
+    (``plant.advance``: restart + kernel) and the serial vector env (its batched kernel
+    call), random actions, after one warm-up step."""
+    spent = [0.0]
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    plant = env.unwrapped.plant  # type: ignore[attr-defined]
+    advance = plant.advance
+    plant.advance = lambda: _timed_call(advance, (), spent)
+    single = _split(env, _actions("random", (n_steps, *(env.action_space.shape or ()))),
+                    spent, 1)
+    venv = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                        parallel=False)
+    venv.reset(seed=0)
+    u = venv.unwrapped
+    kernel = u._kernel  # type: ignore[attr-defined]
+    u._kernel = lambda *a: _timed_call(kernel, a, spent)  # type: ignore[attr-defined]
+    shape = (max(n_steps // n_envs, 5), n_envs, *(venv.single_action_space.shape or ()))
+    vec = _split(venv, _actions("random", shape), spent, n_envs)
+    return {"single_step_us": single[0], "single_kernel_us": single[1],
+            "vec_step_us": vec[0], "vec_kernel_us": vec[1]}
+
+
+def _timed_call(f: Any, args: tuple[Any, ...], spent: list[float]) -> Any:
+    """``f(*args)``, its wall time added to ``spent[0]``."""
+    t0 = time.perf_counter()
+    out = f(*args)
+    spent[0] += time.perf_counter() - t0
+    return out
+
+
+def _split(env: Any, acts: np.ndarray, spent: list[float], n_envs: int
+           ) -> tuple[float, float]:
+    """Wall us per env-step of the steps through ``acts`` and of the part ``spent`` counts
+    (reset after one warm-up step)."""
+    env.step(acts[0].astype(np.float32))
+    spent[0] = 0.0
     t0 = time.perf_counter()
     for a in acts:
         env.step(a.astype(np.float32))
-    return n_envs * n_steps / (time.perf_counter() - t0)
+    n = len(acts) * n_envs
+    return 1e6 * (time.perf_counter() - t0) / n, 1e6 * spent[0] / n
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--env", default=ENV)
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--vec-envs", type=int, nargs="*", default=[2, 8, 16])
     ap.add_argument("--vec-steps", type=int, default=100)
@@ -73,21 +128,31 @@ def main() -> None:
     ap.add_argument("--threading-layer", default=None,
                     choices=(None, "workqueue", "omp", "tbb"))
     ap.add_argument("--actions", choices=("random", "max"), default="random")
+    ap.add_argument("--breakdown", type=int, default=0, metavar="N",
+                    help="also split the single and the N-env vector step into kernel / rest")
     a = ap.parse_args()
-    print(f"load average before: {os.getloadavg()}", flush=True)
+    print(f"{a.env}, {a.actions} actions; load average before: {os.getloadavg()}", flush=True)
     with threadpool_limits(1):
         best: dict[str, float] = {}
         for _ in range(a.repeat):
-            best["single"] = max(best.get("single", 0.0), single_rate(a.steps, a.actions))
+            best["single"] = max(best.get("single", 0.0),
+                                 single_rate(a.steps, a.actions, a.env)[0])
             for n in a.vec_envs:
                 for par in (False, True):
                     k = f"vec{n}-{'parallel' if par else 'serial'}"
                     best[k] = max(best.get(k, 0.0),
                                   vector_rate(n, a.vec_steps, par, a.threading_layer,
-                                              a.actions))
+                                              a.actions, a.env)[0])
     s = best["single"]
     for k, v in best.items():
         print(f"{k:20s} {v:9.0f} env-steps/s   {v / s:5.2f}x single", flush=True)
+    if a.breakdown:
+        with threadpool_limits(1):
+            b = breakdown(a.breakdown, a.steps, a.env)
+        print(f"us per env-step (wall): single {b['single_step_us']:.0f}, of which the "
+              f"plant's advance {b['single_kernel_us']:.0f}; vector ({a.breakdown} envs, "
+              f"serial) {b['vec_step_us']:.0f}, of which the kernel call "
+              f"{b['vec_kernel_us']:.0f}")
     print(f"load average after: {os.getloadavg()}")
 
 
