@@ -36,7 +36,9 @@ CONFIG_FILE = "config.json"
 _POLICIES = Path(__file__).resolve().parent / "policies"
 #: the policy shipped for each env id (``ppo`` without a path picks the env's)
 SHIPPED_POLICIES = {"DualRotorSeal-v1": _POLICIES / "ppo_seal_v1",
-                    "DualRotorSeal-v0": _POLICIES / "ppo_seal_v0"}
+                    "DualRotorSeal-v0": _POLICIES / "ppo_seal_v0",
+                    # warm-started from a behaviour-cloned planner; see its README
+                    "DualRotorSealSpeed-v2": _POLICIES / "ppo_speed_v2"}
 #: the default shipped policy (the current env version's)
 SHIPPED_POLICY = SHIPPED_POLICIES["DualRotorSeal-v1"]
 

@@ -15,7 +15,7 @@ import torch
 
 import dualrotor_gym  # noqa: F401  (registers the envs)
 from agents import make_agent
-from agents.ppo import CONFIG_FILE, MODEL_FILE, SHIPPED_POLICY, VECNORM_FILE, PPOAgent
+from agents.ppo import CONFIG_FILE, MODEL_FILE, VECNORM_FILE, PPOAgent
 from agents.train_ppo import CHECKPOINT_DIR, PPOConfig, latest_checkpoint, main, train
 
 # a tiny run: 2 envs x 64 steps per rollout, 4 rollouts = 512 env steps, a checkpoint each
@@ -166,8 +166,13 @@ def test_tensorboard_missing_is_a_clear_error(tmp_path: Path) -> None:
         train(TINY, tmp_path, tensorboard=tmp_path / "tb", progress=False)
 
 
-def test_shipped_policy_acts_in_its_env() -> None:
-    cfg = json.loads((SHIPPED_POLICY / CONFIG_FILE).read_text())
+@pytest.mark.parametrize("env_id", ["DualRotorSeal-v1", "DualRotorSeal-v0",
+                                    "DualRotorSealSpeed-v2"])
+def test_shipped_policy_acts_in_its_env(env_id: str) -> None:
+    from agents.ppo import SHIPPED_POLICIES
+
+    cfg = json.loads((SHIPPED_POLICIES[env_id] / CONFIG_FILE).read_text())
+    assert cfg["env_id"] == env_id
     env = gym.make(cfg["env_id"], **cfg["env_kwargs"])
     agent = make_agent("ppo", env)
     assert isinstance(agent, PPOAgent) and agent.env_kwargs == cfg["env_kwargs"]
