@@ -7,9 +7,12 @@ run's own training env (the native vector env, ``n_envs`` rotors), and fits
 
 - the actor's mean action to the teacher's action (mean squared error, in policy units:
   the teacher's env action divided by ``action_scale``, clipped to [-1, 1]), and
-- the critic to the discounted return of the teacher's rewards, scaled as the run's
-  ``VecNormalize`` scales them (the rewards divided by the standard deviation of the
-  running discounted return, SB3's rule, estimated on the same rollouts);
+- the critic to the discounted return of the teacher's rewards to the episode's end (a
+  time-limit truncation counts as an end, so the targets of an episode's last ~1 / (1 -
+  gamma) steps are short: a rough start the run's ``critic_warmup`` can correct), scaled
+  as the run's ``VecNormalize`` scales them (the rewards divided by the standard
+  deviation of the running discounted return, SB3's rule, estimated on the same
+  rollouts);
 
 then writes a policy directory (``model.zip``, ``vecnormalize.pkl``, ``config.json``
 with a ``"pretrain"`` entry) that ``dualrotor-gym train --init-from DIR`` starts from (same
@@ -92,7 +95,7 @@ def horizon(env_id: str) -> int:
     """The registration's ``max_episode_steps`` of ``env_id`` (ValueError if it has none)."""
     steps = gym.spec(env_id).max_episode_steps
     if not steps:
-        raise ValueError(f"{env_id} has no max_episode_steps: give --episodes' length")
+        raise ValueError(f"{env_id} has no max_episode_steps: pass pretrain(..., steps=N)")
     return int(steps)
 
 
