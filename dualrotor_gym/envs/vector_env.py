@@ -352,8 +352,9 @@ class DualRotorSealVectorEnv(VectorEnv):
             self._CT = (p.ZuxT, CT)
             tasks = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
             self._bounds = _evk.block_bounds(self.num_envs, CT.shape[0], CT.shape[1], tasks)
-            if self._choice is None:
-                split = self._bounds.size > 2 and numba.get_num_threads() > 1
+            if self._choice is None:  # (get_num_threads starts numba's threads: only if needed)
+                split = (self.parallel is None and self._bounds.size > 2
+                         and numba.get_num_threads() > 1)
                 self._choice = KernelChoice(self.parallel, split)
         return self._CT[1]
 
