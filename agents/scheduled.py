@@ -29,7 +29,7 @@ import copy
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from agents.base import Agent
 from agents.lqg import LQGAgent
@@ -65,13 +65,17 @@ def design_grid(u: Any, n_points: int) -> Array:
 
 
 
-def scheduled(grid: Array, values: Array, w: float) -> Array:
-    """``values`` (one row per design speed of ``grid``, rad/s, increasing) at speed ``w``:
-    linear between the two neighbouring design speeds, held beyond the grid's ends. The
-    one interpolation rule of every scheduled agent (scalars or matrices alike)."""
-    i = int(np.clip(np.searchsorted(grid, w) - 1, 0, grid.size - 2))
-    f = float(np.clip((w - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0))
+def scheduled(grid: Array, values: Array, w: ArrayLike) -> Array:
+    """``values`` (one row per design speed of ``grid``, rad/s, increasing) at speed(s)
+    ``w``: linear between the two neighbouring design speeds, held beyond the grid's ends.
+    The one interpolation rule of every scheduled agent (scalar or matrix rows; a scalar
+    ``w`` gives one row, an array of speeds one row per speed)."""
+    w = np.asarray(w, dtype=np.float64)
+    i = np.clip(np.searchsorted(grid, w) - 1, 0, grid.size - 2)
+    f = np.clip((w - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0)
+    f = f.reshape(f.shape + (1,) * (np.ndim(values) - 1))
     return np.asarray((1.0 - f) * values[i] + f * values[i + 1])
+
 
 class _ScheduledDampers(Agent):
     """Shared: the ramp's speed actions, the design speeds ``grid`` (rad/s, LP; HP on the
@@ -211,7 +215,7 @@ class ScheduledVelocityAgent(_ScheduledDampers):
 
     def gain(self, w_lp: Array) -> Array:
         """Damping (N s/m) at LP speeds ``w_lp`` (rad/s): linear between the design speeds."""
-        return np.array([scheduled(self.grid, self.gains, float(w)) for w in np.ravel(w_lp)])
+        return scheduled(self.grid, self.gains, w_lp)
 
     def _forces(self, obs: Array, w: Array, state: Any) -> tuple[Array, Any]:
         unit, state = self.damper._act(obs, state, True)  # the action of c = 1 N s/m

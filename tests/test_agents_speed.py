@@ -218,3 +218,7 @@ def test_one_interpolation_rule_for_scalars_and_matrices() -> None:
     ws = np.linspace(50.0, 450.0, 41)
     got = [float(scheduled(grid, vals[:, 0], w)) for w in ws]
     np.testing.assert_allclose(got, np.interp(ws, grid, vals[:, 0]), rtol=1e-15, atol=0)
+    # an array of speeds: one row per speed, each the scalar call's bits
+    np.testing.assert_array_equal(scheduled(grid, vals[:, 0], ws), got)
+    np.testing.assert_array_equal(scheduled(grid, vals, ws[:3]),
+                                  [scheduled(grid, vals, w) for w in ws[:3]])
