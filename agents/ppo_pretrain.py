@@ -42,6 +42,7 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecEnv
 from tqdm import tqdm
 
 from agents import make_agent
@@ -100,10 +101,14 @@ def horizon(env_id: str) -> int:
 
 
 def collect(cfg: PPOConfig, teacher: str, steps: int, noise: float, noise_hold: int,
-            seed: int, progress: bool = True) -> Rollouts:
+            seed: int, progress: bool = True, venv: VecEnv | None = None) -> Rollouts:
     """Roll ``teacher`` out for ``steps`` steps of each rotor of the run's vector env
-    (module notes); ``seed`` seeds the offsets, ``cfg.seed`` the envs."""
-    venv = make_venv(cfg)
+    (module notes; ``venv``: that env, as :func:`agents.train_ppo.make_venv` builds it,
+    left open; default: a new one, closed after); ``seed`` seeds the offsets, ``cfg.seed``
+    the envs."""
+    own = venv is None
+    if venv is None:
+        venv = make_venv(cfg)
     probe = gym.make(cfg.env_id, **cfg.env_kwargs)
     agent = make_agent(teacher, probe)
     rng = np.random.default_rng(seed)
@@ -125,7 +130,8 @@ def collect(cfg: PPOConfig, teacher: str, steps: int, noise: float, noise_hold: 
         R.append(np.asarray(rew, dtype=np.float64))
         D.append(np.asarray(done, dtype=bool))
         start = D[-1]
-    venv.close()
+    if own:
+        venv.close()
     probe.close()
     rewards, dones = np.array(R), np.array(D)
     scale = return_scale(rewards, dones, cfg.gamma)
@@ -216,8 +222,9 @@ def pretrain(cfg: PPOConfig, teacher: str, out: str | Path, *, episodes: int = 1
         raise ValueError(f"lr must be finite and > 0, got {lr!r}")
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(cfg.torch_threads)
-    data = collect(cfg, teacher, n_steps, noise, noise_hold, cfg.seed, progress)
     model, env = _model(cfg, make_venv(cfg), None, None, 0)
+    # the rollouts on the model's own env below its VecNormalize (no torch drawn in them)
+    data = collect(cfg, teacher, n_steps, noise, noise_hold, cfg.seed, progress, env.venv)
     losses = fit(model, data, epochs, lr, batch, cfg.seed, progress)
     info = {"teacher": teacher, "steps_per_env": n_steps, "noise": noise,
             "noise_hold": noise_hold, "epochs": epochs, "lr": lr, "batch": batch,
