@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+#: the observation features a policy can add (:mod:`agents.ppo_features`)
+FEATURES = ("none", "speed_errors")
 #: the env a run trains on unless told otherwise
 DEFAULT_ENV_ID = "DualRotorSeal-v1"
 #: DualRotorSeal-v1's training env kwargs: the train split (stable and unstable seals; the
@@ -130,6 +132,12 @@ class PPOConfig:
         ``log_std``) is frozen and only the critic learns (default 0), >= 0: for a warm
         start whose critic was fitted under other reward statistics
         (:class:`agents.ppo_callbacks.CriticWarmup`).
+    features : str
+        What the actor and critic see (:data:`FEATURES`): ``"none"`` (default) the
+        observation; ``"speed_errors"`` (speed envs only) the observation and the spools'
+        scaled tracking errors and speed ratio
+        (:class:`agents.ppo_features.SpeedErrorFeatures`). A config without it predates
+        the option: ``"none"``.
     """
 
     env_id: str = DEFAULT_ENV_ID
@@ -162,6 +170,7 @@ class PPOConfig:
     sde_sample_freq: int = -1
     init_from: str | None = None
     critic_warmup: int = 0
+    features: str = "none"
 
     def __post_init__(self) -> None:
         ints = {"total_timesteps": 1, "seed": 0, "n_envs": 1, "n_steps": 2, "batch_size": 2,
@@ -199,6 +208,8 @@ class PPOConfig:
         if self.lr_schedule not in ("linear", "constant"):
             raise ValueError(f"lr_schedule must be 'linear' or 'constant', got "
                              f"{self.lr_schedule!r}")
+        if self.features not in FEATURES:
+            raise ValueError(f"features must be one of {FEATURES}, got {self.features!r}")
         if self.init_from is not None and not (isinstance(self.init_from, str)
                                                and self.init_from):
             raise ValueError(f"init_from must be a policy directory or None, got "

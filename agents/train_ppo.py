@@ -84,6 +84,7 @@ from agents.ppo_callbacks import (
     save_policy,
 )
 from agents.ppo_config import DEFAULT_ENV_ID, DEFAULT_ENV_KWARGS, TUNED, V0_ENV_KWARGS, PPOConfig
+from agents.ppo_features import features_kwargs
 from dualrotor_gym.envs.sb3 import GymnasiumVecEnvAdapter
 
 __all__ = ["CHECKPOINT_DIR", "DEFAULT_ENV_ID", "DEFAULT_ENV_KWARGS", "LOG_FILE", "TUNED",
@@ -231,10 +232,21 @@ def _model(cfg: PPOConfig, venv: VecEnv, ckpt: Path | None, tb: str | None, verb
                 tensorboard_log=tb, verbose=verbose,
                 policy_kwargs={"net_arch": {"pi": list(cfg.net_arch),
                                             "vf": list(cfg.vf_arch)},
-                               "log_std_init": cfg.log_std_init})
+                               "log_std_init": cfg.log_std_init, **_features(cfg)})
     if cfg.init_from is not None:
         _warm_start(model, Path(cfg.init_from), cfg)
     return model, env
+
+
+def _features(cfg: PPOConfig) -> dict[str, Any]:
+    """The ``policy_kwargs`` of ``cfg.features`` (read off one env of the run's kind)."""
+    if cfg.features == "none":
+        return {}
+    probe = gym.make(cfg.env_id, **cfg.env_kwargs)
+    try:
+        return features_kwargs(cfg.features, probe)
+    finally:
+        probe.close()
 
 
 def _warm_start(model: PPO, src: Path, cfg: PPOConfig) -> None:
