@@ -87,9 +87,11 @@ def test_kernel_choice_follows_the_measured_time(monkeypatch) -> None:
 _SERIAL_FIRST = """
 import numpy as np
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
-serial = DualRotorSealVectorEnv(64, parallel=False, k_s=1e7, n_modes=12)
-serial.reset(seed=0)
-serial.step(np.zeros(serial.action_space.shape))
+from dualrotor_gym.envs.vector_speed_env import DualRotorSealSpeedV2VectorEnv
+for serial in (DualRotorSealVectorEnv(64, parallel=False, k_s=1e7, n_modes=12),
+               DualRotorSealSpeedV2VectorEnv(4, parallel=False, n_modes=12)):
+    serial.reset(seed=0)
+    serial.step(np.zeros(serial.action_space.shape))
 env = DualRotorSealVectorEnv(2, parallel=True, threading_layer="workqueue", k_s=1e7)
 env.reset(seed=0)
 env.step(np.zeros(env.action_space.shape))
@@ -99,8 +101,9 @@ print(numba.threading_layer())
 
 
 def test_a_serial_env_does_not_start_numbas_threads() -> None:
-    # parallel=False never launches numba's threads, so a later env may still choose the
-    # layer (asking numba for its thread count would start the default layer first)
+    # parallel=False (seal and speed vector envs) never launches numba's threads, so a
+    # later env may still choose the layer (asking numba for its thread count would start
+    # the default layer first)
     res = subprocess.run([sys.executable, "-c", _SERIAL_FIRST], capture_output=True,
                          text=True, timeout=300, check=False)
     assert res.returncode == 0, res.stderr[-2000:]

@@ -87,6 +87,16 @@ class KernelChoice:
         self.calls = 0
         self._best = [math.inf, math.inf]
 
+    @classmethod
+    def for_batch(cls, parallel: bool | None, units: int) -> KernelChoice:
+        """The choice for a batch of ``units`` independent pieces of work (blocks or rotors):
+        measured only with ``parallel=None``, more than one unit and more than one numba
+        thread. Asks numba for its thread count only then: ``numba.get_num_threads()``
+        starts numba's default threading layer, which a serial env must not do (it would
+        refuse a later ``threading_layer="workqueue"`` in the process)."""
+        split = parallel is None and units > 1 and numba.get_num_threads() > 1
+        return cls(parallel, split)
+
     def run(self, kernels: tuple[Callable[..., None], Callable[..., None]], *args: object
             ) -> None:
         """Call the chosen kernel of ``(serial, parallel)`` with ``args``."""

@@ -352,10 +352,8 @@ class DualRotorSealVectorEnv(VectorEnv):
             self._CT = (p.ZuxT, CT)
             tasks = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
             self._bounds = _evk.block_bounds(self.num_envs, CT.shape[0], CT.shape[1], tasks)
-            if self._choice is None:  # (get_num_threads starts numba's threads: only if needed)
-                split = (self.parallel is None and self._bounds.size > 2
-                         and numba.get_num_threads() > 1)
-                self._choice = KernelChoice(self.parallel, split)
+            if self._choice is None:  # one unit of work per block of rotors
+                self._choice = KernelChoice.for_batch(self.parallel, self._bounds.size - 1)
         return self._CT[1]
 
     def _observe(self, ok: NDArray[np.bool_], a: NDArray[np.float64]) -> None:

@@ -25,7 +25,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, cast
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -167,9 +166,8 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         p = cast(SpeedPlant, self.template.plant)
         st, sp = self._state, self._speed
         assert self._seal is not None
-        if self._choice is None:  # (get_num_threads launches numba's threads: only if needed)
-            split = self.parallel is None and self.num_envs > 1 and numba.get_num_threads() > 1
-            self._choice = KernelChoice(self.parallel, split)
+        if self._choice is None:  # one unit of work per rotor
+            self._choice = KernelChoice.for_batch(self.parallel, self.num_envs)
         self._choice.run(
             (_batch, _batch_parallel), active, restart, self._codes, *p.mats,
             p.unb_rows_x, p.unb_rows_y, p.act_rows, p.TsT, p.Ts, *p.M_lu, p.dt, sp["speed"],
