@@ -83,7 +83,14 @@ from agents.ppo_callbacks import (
     latest_checkpoint,
     save_policy,
 )
-from agents.ppo_config import DEFAULT_ENV_ID, DEFAULT_ENV_KWARGS, TUNED, V0_ENV_KWARGS, PPOConfig
+from agents.ppo_config import (
+    DEFAULT_ENV_ID,
+    DEFAULT_ENV_KWARGS,
+    FEATURES,
+    TUNED,
+    V0_ENV_KWARGS,
+    PPOConfig,
+)
 from agents.ppo_features import features_kwargs
 from dualrotor_gym.envs.sb3 import GymnasiumVecEnvAdapter
 
@@ -328,6 +335,10 @@ def _parser() -> argparse.ArgumentParser:
         elif isinstance(val, tuple):
             p.add_argument(flag, type=int, nargs="*", default=None, dest=f.name,
                            help=f"(default {' '.join(map(str, val))})")
+        elif f.name == "features":
+            p.add_argument(flag, choices=FEATURES, default=None, dest=f.name,
+                           help="what the networks see besides the observation (default "
+                                "none; speed_errors: speed envs only, agents/ppo_features.py)")
         else:
             p.add_argument(flag, type=type(val), default=None, dest=f.name,
                            help=f"(default {val})")
