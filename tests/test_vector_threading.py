@@ -47,16 +47,18 @@ def test_threading_layer_validation(kwargs, match) -> None:
 
 
 class _Clock:
-    """Fake kernels whose cost is set per kind (serial 0, parallel 1): they advance a clock
-    that replaces time.perf_counter, so the choice is tested without timing anything."""
+    """Fake kernels whose cost is set per kind (serial 0, parallel 1), plus ``switch`` for a
+    parallel call right after a serial one: they advance a clock that replaces
+    time.perf_counter, so the choice is tested without timing anything."""
 
-    def __init__(self, cost: list[float]) -> None:
-        self.now, self.cost, self.ran = 0.0, cost, []
+    def __init__(self, cost: list[float], switch: float = 0.0) -> None:
+        self.now, self.cost, self.switch, self.ran = 0.0, cost, switch, []
 
     def kernel(self, kind: int):
         def run() -> None:
+            after_serial = bool(self.ran) and self.ran[-1] == 0
             self.ran.append(kind)
-            self.now += self.cost[kind]
+            self.now += self.cost[kind] + (self.switch if kind == 1 and after_serial else 0.0)
         return run
 
 
@@ -69,12 +71,33 @@ def test_kernel_choice_follows_the_measured_time(monkeypatch) -> None:
     probe = 2 * choice.PROBE_CALLS
     for _ in range(probe + 10):
         choice.run(kernels)
-    assert clock.ran[:probe] == [0, 1] * choice.PROBE_CALLS and set(clock.ran[probe:]) == {1}
+    runs = [0] * choice.PROBE_CALLS + [1] * choice.PROBE_CALLS  # a run of each kernel
+    assert clock.ran[:probe] == runs and set(clock.ran[probe:]) == {1}
+    # the second round starts PROBE_FIRST steps after the first, the next ones PROBE_EVERY
+    # steps apart
+    for _ in range(choice.PROBE_FIRST + probe - len(clock.ran)):
+        choice.run(kernels)
+    assert clock.ran[choice.PROBE_FIRST:] == runs and choice.rounds == 2
+    for _ in range(choice.PROBE_EVERY - probe):
+        choice.run(kernels)
+    assert choice.rounds == 2 and clock.ran[-1] == 1
+    choice.run(kernels)
+    assert choice.rounds == 2 and clock.ran[-1] == 0  # the third round has begun
     clock.cost = [1.0, 3.0]  # the machine got busy: the next probe round picks serial
     clock.ran.clear()
     for _ in range(choice.PROBE_EVERY):
         choice.run(kernels)
     assert clock.ran[-5:] == [0] * 5 and choice.choice == 0
+    # the first parallel step after serial ones pays for the switch (measured: waking the
+    # workers, moving the state); probing by alternating steps would pay it every time and
+    # pick the serial kernel, probing by runs discounts it
+    clock = _Clock([2.0, 1.5], switch=1.0)
+    monkeypatch.setattr(_threads.time, "perf_counter", lambda: clock.now)
+    kernels = (clock.kernel(0), clock.kernel(1))
+    choice = _threads.KernelChoice(None, can_split=True)
+    for _ in range(probe):
+        choice.run(kernels)
+    assert choice.choice == 1
     # fixed choices and a batch of one block never probe
     for parallel, split, kind in ((True, True, 1), (False, True, 0), (None, False, 0)):
         clock.ran.clear()

@@ -4,12 +4,21 @@
 :class:`~dualrotor_gym.envs.vector_env.DualRotorSealVectorEnv` means. The serial and
 parallel batched kernels step the same blocks with the same arithmetic (bit for bit, tested),
 so which one runs a step changes its wall time only, never a number: the choice can follow
-the measured time. Every ``PROBE_EVERY`` steps it runs ``PROBE_CALLS`` steps of each kernel,
-alternating, and keeps the one whose fastest probe step was faster (the minimum: a step
-that another process delayed does not decide). On an idle machine with two or more cores
-the parallel kernel wins from a few blocks of rotors on; on a loaded one, or where the
-batch is one block, the serial one does (``experiments/bench_env.py`` measures the
-crossover). A batch of a single block never probes the parallel kernel.
+the measured time. A probe round runs ``PROBE_CALLS`` consecutive steps of each kernel
+(serial, then parallel) and keeps the one whose fastest counted step was faster (the
+minimum: a step that another process delayed does not decide), not counting the first
+``PROBE_SKIP`` steps of each run: the first parallel steps after serial ones pay for waking
+the worker threads and moving the rotors' state to their cores. Rounds start at the first
+step, ``PROBE_FIRST`` steps later (a process's first parallel steps are erratic), then every
+``PROBE_EVERY`` steps. (Measured, 64 envs of ``DualRotorSeal-v0``, idle 2-core machine,
+``workqueue`` layer: run on, the parallel kernel takes ~1.1 ms a step against the serial
+one's 1.6-2.2 ms; the first parallel step after 30 serial ones 2.2 ms; the first ~25
+parallel steps of a process 1.0-2.4 ms; probing by alternating single steps, as before,
+picked the serial kernel for the whole run.) On an idle
+machine with two or more cores the parallel kernel wins from a few blocks of rotors on; on
+a loaded one, or where the batch is one block, the serial one does
+(``experiments/bench_env.py`` measures the crossover). A batch of a single block never
+probes the parallel kernel.
 
 :func:`select_threading_layer` asks numba for a threading layer before its first parallel
 launch. With ``parallel=None`` the env asks for ``"workqueue"`` where nothing was chosen
@@ -78,13 +87,21 @@ class KernelChoice:
         and more than one numba thread); if not, None means serial.
     """
 
-    PROBE_CALLS = 3
+    #: consecutive steps of each kernel per probe round, of which the first ``PROBE_SKIP``
+    #: are not counted (see the module notes)
+    PROBE_CALLS = 8
+    PROBE_SKIP = 2
+    #: steps from the start of the first probe round to the second (the parallel kernel's
+    #: first steps in a process are erratic), then from one round's start to the next
+    PROBE_FIRST = 64
     PROBE_EVERY = 500
 
     def __init__(self, parallel: bool | None, can_split: bool) -> None:
         self.fixed: bool | None = parallel if parallel is not None or can_split else False
         self.choice = int(bool(self.fixed))
         self.calls = 0
+        self.rounds = 0  # probe rounds done
+        self._start = 0  # the step where the current or next probe round starts
         self._best = [math.inf, math.inf]
 
     @classmethod
@@ -103,17 +120,19 @@ class KernelChoice:
         if self.fixed is not None:
             kernels[self.choice](*args)
             return
-        k = self.calls % self.PROBE_EVERY
+        k = self.calls - self._start
         self.calls += 1
         if k >= 2 * self.PROBE_CALLS:
-            kernels[self.choice](*args)
-            return
-        kind = k % 2
+            if k < (self.PROBE_FIRST if self.rounds == 1 else self.PROBE_EVERY):
+                kernels[self.choice](*args)
+                return
+            self._start, k = self.calls - 1, 0  # this step starts the next round
+        kind, pos = divmod(k, self.PROBE_CALLS)
         t0 = time.perf_counter()
         kernels[kind](*args)
         dt = time.perf_counter() - t0
-        if k < 2:  # a new probe round forgets the last one's times
-            self._best[kind] = math.inf
-        self._best[kind] = min(self._best[kind], dt)
+        # the first steps of a run pay for the switch: the round's time starts after them
+        self._best[kind] = math.inf if pos < self.PROBE_SKIP else min(self._best[kind], dt)
         if k == 2 * self.PROBE_CALLS - 1:
             self.choice = int(self._best[1] < self._best[0])
+            self.rounds += 1
