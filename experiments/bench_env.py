@@ -30,7 +30,8 @@ from other processes; ``--repeat`` rounds, best and spread reported):
   flops per env-step (the seal's Newton, the tracker and Python are not counted);
 - the speed task (issue 12; ``--speed-ids``, default ``DualRotorSealSpeed-v2`` and ``-v1``):
   the single env (``gymnasium.make``) and its native vector env at each ``--speed-envs``
-  size with the serial kernel, the ``prange`` one (numba's ``workqueue`` layer) and the
+  size with the serial kernel, the ``prange`` one (in the layer the process runs: the
+  vector envs' default, TBB where it loads, unless ``NUMBA_THREADING_LAYER`` says) and the
   env's default (``parallel=None``: chosen by measured time), random actions (so every
   step restarts every env's acceleration), the functions of
   ``experiments/bench_speed_env.py``; reported as ratios to the same round's single speed
@@ -213,7 +214,7 @@ def speed_round(args: argparse.Namespace) -> dict[str, float]:
         r[f"speed:{env_id}:single"], r[f"speed-cpu:{env_id}:single"] = wall, cpu
         for n in args.speed_envs:
             for kind, par in (("serial", False), ("parallel", True), ("auto", None)):
-                wall, cpu = speed_vector_rate(n, args.speed_vec_steps, par, "workqueue",
+                wall, cpu = speed_vector_rate(n, args.speed_vec_steps, par, None,
                                               "random", env_id)
                 r[f"speed:{env_id}:vec_{n}_{kind}"] = wall
                 r[f"speed-cpu:{env_id}:vec_{n}_{kind}"] = cpu

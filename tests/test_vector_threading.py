@@ -36,6 +36,76 @@ def test_threading_layer_is_set_before_the_first_launch_and_then_fixed() -> None
     assert res.stdout.split() == ["workqueue", "refused:", "True"]
 
 
+_AUTO = """
+import numba, numpy as np
+from dualrotor_gym.envs._threads import auto_layer
+from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
+env = DualRotorSealVectorEnv(64, k_s=1e7, n_modes=12)  # parallel=None: the env's choice
+env.reset(seed=0)
+for _ in range(20):  # the probe round runs both kernels
+    env.step(np.zeros(env.action_space.shape))
+print(numba.threading_layer(), auto_layer())
+"""
+
+
+def _no_layer_env() -> dict[str, str]:
+    """This process's environment without a configured threading layer."""
+    import os
+    return {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+
+
+def test_the_default_asks_for_the_first_auto_layer_that_loads() -> None:
+    import platform
+
+    from dualrotor_gym.envs._threads import tbb_available
+    res = subprocess.run([sys.executable, "-c", _AUTO], capture_output=True, text=True,
+                         timeout=300, check=True, env=_no_layer_env())
+    running, auto = res.stdout.split()
+    assert running == auto
+    if sys.platform == "linux" and platform.machine() == "x86_64":
+        # tbb is a dependency here: its library must load (from <prefix>/lib if need be)
+        assert tbb_available() and auto == "tbb"
+
+
+_FORK = """
+import multiprocessing as mp, numpy as np, numba
+from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
+
+def child(q):
+    env = DualRotorSealVectorEnv(64, k_s=1e7, n_modes=12, parallel=True)
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.zeros(env.action_space.shape))
+    q.put(numba.threading_layer())
+
+if __name__ == "__main__":
+    env = DualRotorSealVectorEnv(64, k_s=1e7, n_modes=12)  # the default layer, launched
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(np.zeros(env.action_space.shape))
+    ctx = mp.get_context("fork")
+    q = ctx.Queue()
+    ps = [ctx.Process(target=child, args=(q,)) for _ in range(2)]
+    for p in ps:
+        p.start()
+    for p in ps:
+        p.join(120)
+    print(numba.threading_layer(), *[p.exitcode for p in ps], *[q.get(timeout=5) for _ in ps])
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="fork start method: Linux")
+def test_forked_workers_step_after_the_default_layer_ran(tmp_path) -> None:
+    # why the default layer is TBB or workqueue, never GNU OpenMP: a fork after an OpenMP
+    # launch can hang (SB3's SubprocVecEnv, multiprocessing); the children step in parallel
+    script = tmp_path / "fork_after_launch.py"
+    script.write_text(_FORK)
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300, check=True, env=_no_layer_env())
+    layer, *rest = res.stdout.split()
+    assert layer in ("tbb", "workqueue") and rest == ["0", "0", layer, layer]
+
+
 @pytest.mark.parametrize("kwargs,match", [
     ({"parallel": True, "threading_layer": "pthreads"}, "threading_layer must be"),
     ({"parallel": False, "threading_layer": "workqueue"}, "parallel=True or None only"),

@@ -21,28 +21,70 @@ a loaded one, or where the batch is one block, the serial one does
 probes the parallel kernel.
 
 :func:`select_threading_layer` asks numba for a threading layer before its first parallel
-launch. With ``parallel=None`` the env asks for ``"workqueue"`` where nothing was chosen
-(``NUMBA_THREADING_LAYER`` unset, no parallel launch yet in the process): numba's own
-scheduler, always present, safe under ``fork`` (GNU OpenMP is not: SB3's SubprocVecEnv or
-multiprocessing's fork after an OpenMP launch can hang), and without the OpenMP layer's
-launch stall on a busy machine (each launch waited ~8 ms for its second thread,
-``experiments/bench_env.py``). It is not safe for concurrent launches from several Python
-threads; the env's kernels hold the GIL while they run, so their launches never overlap.
+launch. With ``parallel=None``, where nothing was chosen (``NUMBA_THREADING_LAYER`` unset,
+no parallel launch yet in the process), the env asks for the first of
+:data:`AUTO_LAYERS` that loads:
+
+- ``"tbb"`` (Intel TBB; a dependency on Linux x86-64, the ``tbb`` wheel): safe under
+  ``fork`` and for launches from several threads. Measured on the idle 2-core machine
+  (``experiments/bench_env.py``, 64 envs): the default vector env 1.66-1.75x Pendulum-v1
+  against 1.10-1.20x with ``workqueue``, whose parallel kernel gained only ~10 % over the
+  serial one; with both cores busy with other processes its parallel kernel lost ~12 %
+  to the serial one, which the probe then keeps. The wheel puts ``libtbb.so.12`` in
+  ``<prefix>/lib``, where the dynamic loader does not look (numba issue #6108):
+  :func:`tbb_available` preloads it from there.
+- ``"workqueue"``: numba's own scheduler, always present, safe under ``fork``; not safe
+  for concurrent launches from several Python threads (the env's kernels hold the GIL
+  while they run, so their launches never overlap).
+
+Never GNU OpenMP (``"omp"``) by default: not safe under ``fork`` (SB3's SubprocVecEnv or
+multiprocessing's fork after an OpenMP launch can hang), and its spinning threads stall a
+busy machine (measured: 64 envs with both cores loaded, its parallel kernel at 8.1k
+env-steps/s against 22k serial; each launch waited ~8 ms for its second thread).
 """
 
 from __future__ import annotations
 
+import ctypes
+import importlib
 import math
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numba
 
 from dualrotor_gym.errors import ParameterError
 
 THREADING_LAYERS = ("workqueue", "omp", "tbb")
-#: the layer ``parallel=None`` asks for when none was chosen
-AUTO_LAYER = "workqueue"
+#: the layers ``parallel=None`` asks for when none was chosen, the first that loads
+AUTO_LAYERS = ("tbb", "workqueue")
+
+
+def tbb_available() -> bool:
+    """Whether numba's TBB threading layer loads in this process; where the ``tbb`` wheel's
+    ``libtbb.so.12`` lies in ``<prefix>/lib`` (not on the loader's path), it is loaded from
+    there first, process-wide (numba then finds it by name)."""
+    try:
+        importlib.import_module("numba.np.ufunc.tbbpool")
+        return True
+    except ImportError:
+        pass
+    lib = Path(sys.prefix) / "lib" / "libtbb.so.12"
+    if not lib.is_file():
+        return False
+    try:
+        ctypes.CDLL(str(lib), mode=ctypes.RTLD_GLOBAL)
+        importlib.import_module("numba.np.ufunc.tbbpool")
+    except (OSError, ImportError):
+        return False
+    return True
+
+
+def auto_layer() -> str:
+    """The first of :data:`AUTO_LAYERS` that loads here."""
+    return "tbb" if tbb_available() else "workqueue"
 
 
 def running_layer() -> str | None:
@@ -55,17 +97,20 @@ def running_layer() -> str | None:
 
 def select_threading_layer(layer: str | None, parallel: bool | None) -> None:
     """Ask numba for threading layer ``layer`` (see the module notes); None with
-    ``parallel=None``: :data:`AUTO_LAYER` unless a layer is configured or running."""
+    ``parallel=None``: :func:`auto_layer` unless a layer is configured or running."""
     if layer is None:
         if parallel is None and running_layer() is None and \
                 numba.config.THREADING_LAYER == "default":  # type: ignore[attr-defined]
-            numba.config.THREADING_LAYER = AUTO_LAYER  # type: ignore[attr-defined]
+            numba.config.THREADING_LAYER = auto_layer()  # type: ignore[attr-defined]
         return
     if layer not in THREADING_LAYERS:
         raise ParameterError(f"threading_layer must be None or one of {THREADING_LAYERS}, "
                              f"got {layer!r}")
     if parallel is False:
         raise ParameterError("threading_layer applies to parallel=True or None only")
+    if layer == "tbb" and running_layer() is None and not tbb_available():
+        raise ParameterError("threading_layer='tbb': numba's TBB layer does not load here "
+                             "(the tbb package is missing or too old: pip install tbb)")
     running = running_layer()
     if running is None:  # the layer can still be chosen
         numba.config.THREADING_LAYER = layer  # type: ignore[attr-defined]

@@ -73,14 +73,15 @@ class DualRotorSealVectorEnv(VectorEnv):
         how many threads. The results are the same either way, bit for bit (the same
         blocks of rotors, the same arithmetic), so the choice never changes a number.
     threading_layer : {None, "workqueue", "omp", "tbb"}
-        numba's threading layer to ask for (None: with ``parallel=None``, ``"workqueue"``
-        where nothing was chosen yet, see :mod:`dualrotor_gym.envs._threads`; otherwise
+        numba's threading layer to ask for (None: with ``parallel=None``, ``"tbb"`` where it
+        loads, else ``"workqueue"``, where nothing was chosen yet, see
+        :mod:`dualrotor_gym.envs._threads`; otherwise
         numba's own choice, i.e. its configuration or ``NUMBA_THREADING_LAYER``). The layer
         is process-wide and fixed by the first parallel launch, so it is set
         (``numba.config.THREADING_LAYER``) only here, at construction, and only if no
         layer is running yet; a different layer already running raises ParameterError.
-        ``"workqueue"`` is fork-safe and avoids the OpenMP layer's launch stall on a busy
-        machine.
+        ``"tbb"`` and ``"workqueue"`` are fork-safe and avoid the OpenMP layer's launch
+        stall on a busy machine.
     device : {"cpu", "torch-cpu", "cuda", "cuda:N"}
         Where the batch steps: ``"cpu"`` (default) the numba kernel; the others the torch
         backend (:mod:`dualrotor_gym.envs._torch`, float64 tensors, the same scheme; needs
