@@ -9,7 +9,8 @@ Run from the repository root::
 Every cell is :func:`agents.evaluate.evaluate` (the protocol) of one agent (``stay`` = the
 ``zero`` agent: rates 0; ``ramp``; ``planner``; in the damper case only, the ramp with
 gain-scheduled dampers: ``velocity_sched``, ``lqr_sched`` (privileged full state),
-``lqg_sched``) on one case (``default``: the default seal;
+``lqg_sched``; in the v2 case only, ``ppo``: the shipped
+``agents/policies/ppo_speed_v2``) on one case (``default``: the default seal;
 ``train``/``test``: the v1 splits; ``dampers``: the default seal with
 ``control_forces=True``; ``v2``: ``DualRotorSealSpeed-v2``'s default seal, where the HP
 may ride below the LP), ``--episodes`` protocol episodes from seed ``--seed``.
@@ -45,7 +46,7 @@ from agents.speed_metrics import (
 from dualrotor_gym.parallel import map_tasks
 
 AGENTS = {"stay": "zero", "ramp": "ramp", "planner": "planner", "velocity_sched": "velocity_sched",
-          "lqr_sched": "lqr_sched", "lqg_sched": "lqg_sched"}
+          "lqr_sched": "lqr_sched", "lqg_sched": "lqg_sched", "ppo": "ppo"}
 #: env keyword arguments of each case
 CASES: dict[str, dict[str, Any]] = {"default": {}, "train": {"split": "train"},
                                     "test": {"split": "test"},
@@ -53,6 +54,8 @@ CASES: dict[str, dict[str, Any]] = {"default": {}, "train": {"split": "train"},
                                     "v2": {"env_id": "DualRotorSealSpeed-v2"}}
 #: the agents that need the damper actions
 FORCE_AGENTS = ("velocity_sched", "lqr_sched", "lqg_sched")
+#: the cases an agent runs on when not every case (``ppo``: its shipped policy is for v2)
+ONLY_CASES = {"ppo": ("v2",)}
 OUT = Path(__file__).parent / "speed"
 
 
@@ -130,7 +133,8 @@ def main() -> None:
                     help="shorter episodes (smoke runs; default: the registration's 4000)")
     a = ap.parse_args()
     tasks = [(n, c, a.episodes, a.seed, a.max_steps) for c in a.cases for n in a.agents
-             if n not in FORCE_AGENTS or CASES[c].get("control_forces")]
+             if (n not in FORCE_AGENTS or CASES[c].get("control_forces"))
+             and c in ONLY_CASES.get(n, CASES)]
     res = map_tasks(cell, tasks)
     docs = [d for d, _ in res]
     a.out.mkdir(parents=True, exist_ok=True)
