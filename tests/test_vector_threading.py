@@ -37,12 +37,14 @@ def test_threading_layer_is_set_before_the_first_launch_and_then_fixed() -> None
 
 
 _AUTO = """
+import sys
 import numba, numpy as np
 from dualrotor_gym.envs._threads import auto_layer
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
-env = DualRotorSealVectorEnv(64, k_s=1e7, n_modes=12)  # parallel=None: the env's choice
+# parallel=None (the probe round runs both kernels) or True, no layer asked for
+env = DualRotorSealVectorEnv(64, k_s=1e7, n_modes=12, parallel=eval(sys.argv[1]))
 env.reset(seed=0)
-for _ in range(20):  # the probe round runs both kernels
+for _ in range(20):
     env.step(np.zeros(env.action_space.shape))
 print(numba.threading_layer(), auto_layer())
 """
@@ -54,12 +56,13 @@ def _no_layer_env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
 
 
-def test_the_default_asks_for_the_first_auto_layer_that_loads() -> None:
+@pytest.mark.parametrize("parallel", ["None", "True"])
+def test_the_default_asks_for_the_first_auto_layer_that_loads(parallel: str) -> None:
     import platform
 
     from dualrotor_gym.envs._threads import tbb_available
-    res = subprocess.run([sys.executable, "-c", _AUTO], capture_output=True, text=True,
-                         timeout=300, check=True, env=_no_layer_env())
+    res = subprocess.run([sys.executable, "-c", _AUTO, parallel], capture_output=True,
+                         text=True, timeout=300, check=True, env=_no_layer_env())
     running, auto = res.stdout.split()
     assert running == auto
     if sys.platform == "linux" and platform.machine() == "x86_64":

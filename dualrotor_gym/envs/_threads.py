@@ -21,7 +21,7 @@ a loaded one, or where the batch is one block, the serial one does
 probes the parallel kernel.
 
 :func:`select_threading_layer` asks numba for a threading layer before its first parallel
-launch. With ``parallel=None``, where nothing was chosen (``NUMBA_THREADING_LAYER`` unset,
+launch. With ``parallel=None`` or True, where nothing was chosen (``NUMBA_THREADING_LAYER`` unset,
 no parallel launch yet in the process), the env asks for the first of
 :data:`AUTO_LAYERS` that loads:
 
@@ -97,9 +97,10 @@ def running_layer() -> str | None:
 
 def select_threading_layer(layer: str | None, parallel: bool | None) -> None:
     """Ask numba for threading layer ``layer`` (see the module notes); None with
-    ``parallel=None``: :func:`auto_layer` unless a layer is configured or running."""
+    ``parallel=None`` or True: :func:`auto_layer` unless a layer is configured or running
+    (``parallel=False`` never launches threads: nothing asked)."""
     if layer is None:
-        if parallel is None and running_layer() is None and \
+        if parallel is not False and running_layer() is None and \
                 numba.config.THREADING_LAYER == "default":  # type: ignore[attr-defined]
             numba.config.THREADING_LAYER = auto_layer()  # type: ignore[attr-defined]
         return

@@ -73,10 +73,10 @@ class DualRotorSealVectorEnv(VectorEnv):
         how many threads. The results are the same either way, bit for bit (the same
         blocks of rotors, the same arithmetic), so the choice never changes a number.
     threading_layer : {None, "workqueue", "omp", "tbb"}
-        numba's threading layer to ask for (None: with ``parallel=None``, ``"tbb"`` where it
-        loads, else ``"workqueue"``, where nothing was chosen yet, see
-        :mod:`dualrotor_gym.envs._threads`; otherwise
-        numba's own choice, i.e. its configuration or ``NUMBA_THREADING_LAYER``). The layer
+        numba's threading layer to ask for (None: ``"tbb"`` where it loads, else
+        ``"workqueue"``, unless a layer is configured (``NUMBA_THREADING_LAYER``) or already
+        running, see :mod:`dualrotor_gym.envs._threads`; nothing with ``parallel=False``,
+        which never launches threads). The layer
         is process-wide and fixed by the first parallel launch, so it is set
         (``numba.config.THREADING_LAYER``) only here, at construction, and only if no
         layer is running yet; a different layer already running raises ParameterError.
