@@ -69,9 +69,10 @@ class DualRotorSealVectorEnv(VectorEnv):
         measured faster in the last probe (:class:`~dualrotor_gym.envs._threads.
         KernelChoice`: runs of 8 steps of each at the start, 64 steps later, then every
         500 steps), so the batch uses the idle cores and falls back to one where the
-        others are busy; True / False: always the ``prange`` / serial kernel. ``numba.set_num_threads`` or ``NUMBA_NUM_THREADS`` set
-        how many threads. The results are the same either way, bit for bit (the same
-        blocks of rotors, the same arithmetic), so the choice never changes a number.
+        others are busy; True / False: always the ``prange`` / serial kernel.
+        ``numba.set_num_threads`` or ``NUMBA_NUM_THREADS`` set how many threads. The
+        results are the same either way, bit for bit (the same blocks of rotors, the same
+        arithmetic), so the choice never changes a number.
     threading_layer : {None, "workqueue", "omp", "tbb"}
         numba's threading layer to ask for (None: ``"tbb"`` where it loads, else
         ``"workqueue"``, unless a layer is configured (``NUMBA_THREADING_LAYER``) or already
