@@ -64,7 +64,6 @@ def design_grid(u: Any, n_points: int) -> Array:
     return np.linspace(lo, hi, int(n_points))
 
 
-
 def scheduled(grid: Array, values: Array, w: ArrayLike) -> Array:
     """``values`` (one row per design speed of ``grid``, rad/s, increasing) at speed(s)
     ``w``: linear between the two neighbouring design speeds, held beyond the grid's ends.

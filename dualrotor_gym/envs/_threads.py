@@ -21,14 +21,14 @@ a loaded one, or where the batch is one block, the serial one does
 probes the parallel kernel.
 
 :func:`select_threading_layer` asks numba for a threading layer before its first parallel
-launch. With ``parallel=None`` or True, where nothing was chosen (``NUMBA_THREADING_LAYER`` unset,
-no parallel launch yet in the process), the env asks for the first of
-:data:`AUTO_LAYERS` that loads:
+launch. With ``parallel=None`` or True, where nothing was chosen
+(``NUMBA_THREADING_LAYER`` unset, no parallel launch yet in the process), the env asks for
+:func:`auto_layer`, the first of these that loads:
 
 - ``"tbb"`` (Intel TBB; a dependency on Linux x86-64, the ``tbb`` wheel): safe under
   ``fork`` and for launches from several threads. Measured on the idle 2-core machine
-  (``experiments/bench_env.py``, 64 envs): the default vector env 1.66-1.75x Pendulum-v1
-  against 1.10-1.20x with ``workqueue``, whose parallel kernel gained only ~10 % over the
+  (``experiments/bench_env.py``, 64 envs): the default vector env 1.52-1.75x Pendulum-v1
+  (two runs) against 1.10-1.20x with ``workqueue``, whose parallel kernel gained only ~10 % over the
   serial one; with both cores busy with other processes its parallel kernel lost ~12 %
   to the serial one, which the probe then keeps. The wheel puts ``libtbb.so.12`` in
   ``<prefix>/lib``, where the dynamic loader does not look (numba issue #6108):
@@ -58,8 +58,6 @@ import numba
 from dualrotor_gym.errors import ParameterError
 
 THREADING_LAYERS = ("workqueue", "omp", "tbb")
-#: the layers ``parallel=None`` asks for when none was chosen, the first that loads
-AUTO_LAYERS = ("tbb", "workqueue")
 
 
 def tbb_available() -> bool:
@@ -83,7 +81,8 @@ def tbb_available() -> bool:
 
 
 def auto_layer() -> str:
-    """The first of :data:`AUTO_LAYERS` that loads here."""
+    """The layer ``parallel=None`` or True asks for where none was chosen: ``"tbb"`` where
+    it loads, else ``"workqueue"`` (always present)."""
     return "tbb" if tbb_available() else "workqueue"
 
 
@@ -109,10 +108,10 @@ def select_threading_layer(layer: str | None, parallel: bool | None) -> None:
                              f"got {layer!r}")
     if parallel is False:
         raise ParameterError("threading_layer applies to parallel=True or None only")
-    if layer == "tbb" and running_layer() is None and not tbb_available():
+    running = running_layer()
+    if layer == "tbb" and running is None and not tbb_available():
         raise ParameterError("threading_layer='tbb': numba's TBB layer does not load here "
                              "(the tbb package is missing or too old: pip install tbb)")
-    running = running_layer()
     if running is None:  # the layer can still be chosen
         numba.config.THREADING_LAYER = layer  # type: ignore[attr-defined]
     elif running != layer:
