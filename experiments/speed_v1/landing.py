@@ -18,6 +18,7 @@ import argparse
 
 import gymnasium as gym
 import numpy as np
+from policy_ride import episode  # (experiments/speed_v1/, beside this)
 
 import dualrotor_gym  # noqa: F401
 from agents import make_agent
@@ -38,19 +39,12 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--every and --fine must be >= 1, --after >= 0")
     env = gym.make(a.env)
     agent, reader = make_agent(a.agent, env), RampAgent(env)
-    obs, _ = env.reset(seed=a.seed)
-    state, n, done = None, 0, False
     print("step  LP/target  HP/target  HP/LP   action (LP, HP rate)")
-    while not done:
-        act, state = agent.predict(obs, state=state, episode_start=np.array([n == 0]),
-                                   deterministic=True)
-        act = np.asarray(act, dtype=np.float32).reshape(-1)
+    for n, obs, act, *_ in episode(env, agent, a.seed):
         if n % (a.fine if n > a.after else a.every) == 0:
             w, t = reader.speeds(obs[None].astype(np.float64))
             print(f"{n:4d}  {w[0, 0] / t[0, 0]:9.4f}  {w[0, 1] / t[0, 1]:9.4f}  "
                   f"{w[0, 1] / w[0, 0]:6.4f}  {np.array2string(act[:2], precision=3)}")
-        obs, _, term, trunc, _ = env.step(act)
-        n, done = n + 1, bool(term or trunc)
     env.close()
     return 0
 

@@ -16,6 +16,7 @@ seeded ``seed + i`` (default the first protocol episode's seed, 2968811710).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -26,22 +27,33 @@ from agents import make_agent
 from agents.speed import RampAgent
 
 
-def ride(spec: str, env_id: str, offset: float, seed: int, stochastic: bool
-         ) -> dict[str, float | str]:
-    """One episode of ``spec`` with ``offset`` on its HP action (module notes)."""
-    env = gym.make(env_id)
-    agent, speeds = make_agent(spec, env), RampAgent(env)
+def episode(env: gym.Env, agent: Any, seed: int, stochastic: bool = False,
+            offset: float = 0.0) -> Iterator[tuple[int, Any, np.ndarray, Any, float, dict]]:
+    """Step ``agent`` through one episode of ``env`` (seed ``seed``; ``offset`` added to
+    its HP rate command, clipped to [-1, 1]); per step ``(n, obs, action, next_obs,
+    reward, info)``, ``obs`` the observation the action was chosen on."""
     obs, _ = env.reset(seed=seed)
-    ret, n, done, state = 0.0, 0, False, None
-    info: dict[str, Any] = {}
-    lo, hi, peak = np.inf, 0.0, 0.0
+    state, n, done = None, 0, False
     while not done:
         a, state = agent.predict(obs, state=state, episode_start=np.array([n == 0]),
                                  deterministic=not stochastic)
         a = np.array(a, dtype=np.float32).reshape(-1)
         a[1] = np.clip(a[1] + offset, -1.0, 1.0)
-        obs, r, term, trunc, info = env.step(a)
-        ret, n, done = ret + float(r), n + 1, bool(term or trunc)
+        nxt, r, term, trunc, info = env.step(a)
+        yield n, obs, a, nxt, float(r), info
+        obs, n, done = nxt, n + 1, bool(term or trunc)
+
+
+def ride(spec: str, env_id: str, offset: float, seed: int, stochastic: bool
+         ) -> dict[str, float | str]:
+    """One episode of ``spec`` with ``offset`` on its HP action (module notes)."""
+    env = gym.make(env_id)
+    agent, speeds = make_agent(spec, env), RampAgent(env)
+    ret, n = 0.0, 0
+    info: dict[str, Any] = {}
+    lo, hi, peak = np.inf, 0.0, 0.0
+    for k, _, _, obs, r, step_info in episode(env, agent, seed, stochastic, offset):
+        ret, n, info = ret + r, k + 1, step_info
         w, t = speeds.speeds(obs[None].astype(np.float64))
         peak = max(peak, float(np.abs(obs[:4]).max()))
         if n > 200 and w[0, 0] < 0.97 * t[0, 0]:
