@@ -43,14 +43,23 @@ def _actions(kind: str, shape: tuple[int, ...]) -> np.ndarray:
     return np.random.default_rng(0).uniform(-1, 1, shape)
 
 
-def _rates(env: Any, acts: np.ndarray, n_envs: int) -> tuple[float, float]:
-    """Env-steps per wall second and per CPU second of this process (all its threads) of
-    ``env`` stepped through ``acts`` after one warm-up step (compilation, caches)."""
+def _timed_steps(env: Any, acts: np.ndarray, spent: list[float] | None = None
+                 ) -> tuple[float, float]:
+    """Wall and CPU seconds (this process, all its threads) of stepping ``env`` through
+    ``acts`` after one warm-up step (compilation, caches); ``spent[0]``, if given, is
+    zeroed after the warm-up (the timed part's own counter)."""
     env.step(acts[0].astype(np.float32))
+    if spent is not None:
+        spent[0] = 0.0
     t0, c0 = time.perf_counter(), time.process_time()
     for a in acts:
         env.step(a.astype(np.float32))
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def _rates(env: Any, acts: np.ndarray, n_envs: int) -> tuple[float, float]:
+    """Env-steps per wall second and per CPU second of ``env`` through ``acts``."""
+    wall, cpu = _timed_steps(env, acts)
     return n_envs * len(acts) / wall, n_envs * len(acts) / cpu
 
 
@@ -107,15 +116,10 @@ def _timed_call(f: Any, args: tuple[Any, ...], spent: list[float]) -> Any:
 
 def _split(env: Any, acts: np.ndarray, spent: list[float], n_envs: int
            ) -> tuple[float, float]:
-    """Wall us per env-step of the steps through ``acts`` and of the part ``spent`` counts
-    (reset after one warm-up step)."""
-    env.step(acts[0].astype(np.float32))
-    spent[0] = 0.0
-    t0 = time.perf_counter()
-    for a in acts:
-        env.step(a.astype(np.float32))
+    """Wall us per env-step of the steps through ``acts`` and of the part ``spent`` counts."""
+    wall, _ = _timed_steps(env, acts, spent)
     n = len(acts) * n_envs
-    return 1e6 * (time.perf_counter() - t0) / n, 1e6 * spent[0] / n
+    return 1e6 * wall / n, 1e6 * spent[0] / n
 
 
 def main() -> None:
