@@ -1,7 +1,8 @@
 """Benchmark: env steps per second against Gymnasium's ``Pendulum-v1`` and the machine's dgemm.
 
 Run: ``python experiments/bench_env.py [--repeat 3] [--steps 5000] [--vec-steps 200]
-[--vec-envs 16 64 256] [--torch-envs 64] [--speed-envs 16] [--speed-only] [--json]``.
+[--vec-envs 16 64 256] [--torch-envs 64] [--cuda-envs 1024 4096] [--speed-envs 16]
+[--speed-only] [--json]``.
 
 One run measures, in rounds that interleave every figure (so that all see the same load
 from other processes; ``--repeat`` rounds, best and spread reported):
@@ -14,8 +15,11 @@ from other processes; ``--repeat`` rounds, best and spread reported):
 - the vector env at each ``--vec-envs`` size with the serial and the ``prange`` kernel
   forced (``parallel=False / True``): the best of these is the "best settings" row, and the
   smallest size where ``prange`` wins is the measured crossover;
-- the torch backend (``device="torch-cpu"``) at ``--torch-envs`` (GPU: not measured here,
-  no accelerator on this machine);
+- the torch backend (``device="torch-cpu"``) at ``--torch-envs``, and on the GPU
+  (``device="cuda"``) at ``--cuda-envs`` where torch sees a CUDA device (else the report
+  says why it was not measured); the GPU rows are env-steps per wall second against the
+  same Pendulum-v1 on this machine's CPU, not against the CPU's dgemm
+  (``experiments/gpu_check.sh`` runs them on a lent accelerator);
 - the single env's step split into the plant's kernel call (``SealPlant.advance``) and the
   rest (the env's Python, NumPy and the wrappers), us per step;
 - the vector env's block product ``X @ CT`` alone at 8-256 rows (GFLOP/s, one BLAS
@@ -40,7 +44,12 @@ from other processes; ``--repeat`` rounds, best and spread reported):
 Vector rates are env-steps (``num_envs * steps``) per wall second over ``--vec-steps``
 steps with random actions after 20 warm-up steps (which include the kernel choice's first
 probes); resets are not in the timed steps (an episode is 2000 steps; the initial
-``reset(seed=...)`` cost per env is printed). BLAS runs one thread everywhere; numba's
+``reset(seed=...)`` cost per env is printed). Those are the first steps of an episode,
+the cheapest: under random actions the seal goes from full to partial contact along an
+episode and a step costs ~1.3-1.5x more by its end (measured, docs/throughput.md). So the
+default vector env is also measured over ``--episodes`` whole episodes of its 64 envs,
+their autoreset included (the single env's rate includes its resets likewise): the rate
+a training run sees, and the one the targets are judged by. BLAS runs one thread everywhere; numba's
 threads are left to the ``prange`` kernel. No timing is asserted anywhere. Done-when
 targets (issue 16): default vector env >= 2x Pendulum-v1 and >= 30% of the dgemm rate;
 single env >= 0.4x Pendulum-v1.
@@ -181,6 +190,26 @@ def vector_rate(n_envs: int, n_steps: int, seed: int = 0,
             "flops_per_env_step": flops, "ct_shape": (n_in, n_out)}
 
 
+def vector_episode_rate(n_envs: int, episodes: int, seed: int = 0) -> float:
+    """Transitions per wall second of the default vector env over ``episodes`` whole
+    episodes of all ``n_envs`` envs (random actions; from the first step after the initial
+    reset to the end of the last episode's autoreset step, which resets every env: the
+    envs start together, so they end together). The cost of a step grows along an
+    episode (the seal goes from full to partial contact under random actions), so this,
+    not the first steps of an episode, is the rate a training run sees."""
+    env = gym.make_vec(ID, num_envs=n_envs, vectorization_mode="vector_entry_point")
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    steps = int(env.unwrapped.max_episode_steps)  # type: ignore[attr-defined]
+    actions = [env.action_space.sample() for _ in range(episodes * (steps + 1))]
+    t0 = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    rate = episodes * steps * n_envs / (time.perf_counter() - t0)
+    env.close()
+    return rate
+
+
 def dgemm_rate(n: int = 1000, reps: int = 3) -> float:
     """GFLOP/s of ``numpy.matmul`` of two ``n x n`` float64 matrices (best of ``reps``)."""
     rng = np.random.default_rng(0)
@@ -201,6 +230,15 @@ def torch_available() -> bool:
     except ImportError:
         return False
     return True
+
+
+def cuda_device() -> str | None:
+    """The name of the CUDA device torch sees (None: no torch or no CUDA device)."""
+    if not torch_available():
+        return None
+    import torch
+
+    return str(torch.cuda.get_device_name(0)) if torch.cuda.is_available() else None
 
 
 def speed_round(args: argparse.Namespace) -> dict[str, float]:
@@ -232,6 +270,8 @@ def one_round(args: argparse.Namespace, envs: dict[str, gym.Env]) -> dict[str, f
     r["vec_default"] = d["steps_per_s"]
     r["flops_per_env_step"] = d["flops_per_env_step"]
     r["reset_s_per_env"] = d["reset_s_per_env"]
+    if args.episodes:
+        r["vec_default_episode"] = vector_episode_rate(64, args.episodes)
     for n in args.vec_envs:
         for par in (False, True):
             key = f"vec_{n}_{'parallel' if par else 'serial'}"
@@ -240,6 +280,9 @@ def one_round(args: argparse.Namespace, envs: dict[str, gym.Env]) -> dict[str, f
         for n in args.torch_envs:
             r[f"torch_cpu_{n}"] = vector_rate(n, args.vec_steps, device="torch-cpu")[
                 "steps_per_s"]
+    if args.cuda_envs and cuda_device() is not None:
+        for n in args.cuda_envs:  # (each step copies its outputs back: timed to the end)
+            r[f"cuda_{n}"] = vector_rate(n, args.vec_steps, device="cuda")["steps_per_s"]
     b = single_breakdown(envs["single"], args.steps)
     r["single_step_us"], r["single_kernel_us"] = b["step_us"], b["kernel_us"]
     n_in, n_out = d["ct_shape"]
@@ -345,16 +388,30 @@ def report(s: dict[str, Any], args: argparse.Namespace) -> None:
           f"{s['flops_per_env_step']['best']:.0f}")
     print(f"Pendulum-v1:                        {p['min']:9.0f}-{p['best']:9.0f} /s")
     row("DualRotorSeal-v0 single", "single", "(target >= 0.4x)")
-    row("vector default (64 envs)", "vec_default", "(target >= 2x, >= 30% dgemm)")
-    best_key = max((k for k in s if k.startswith("vec_") and k != "vec_default"),
+    row("vector default (64 envs, steps 21-)", "vec_default", "(target >= 2x, >= 30% dgemm)")
+    if "vec_default_episode" in s:
+        row("  ... whole episodes + autoreset", "vec_default_episode",
+            "(the same targets, at the rate training sees)")
+    best_key = max((k for k in s if k.startswith("vec_") and not k.startswith("vec_default")),
                    key=lambda k: s[k]["best"])
     row(f"vector best ({best_key[4:]})", best_key)
-    for k in sorted((k for k in s if k.startswith("vec_") and k != "vec_default"),
+    for k in sorted((k for k in s if k.startswith("vec_") and not k.startswith("vec_default")),
                     key=lambda k: (int(k.split("_")[1]), k)):
         row(f"  vector {k[4:]}", k)
     for k in (k for k in s if k.startswith("torch")):
         row(f"torch backend, CPU ({k.split('_')[-1]} envs)", k)
-    print("torch backend, GPU: not measured (no accelerator on this machine)")
+    gpu = cuda_device()
+    if gpu is not None and any(k.startswith("cuda_") for k in s):
+        print(f"torch backend on the GPU: {gpu}")
+        for k in (k for k in s if k.startswith("cuda_")):
+            row(f"torch backend, GPU ({k.split('_')[-1]} envs)", k)
+    else:
+        why = "torch sees no CUDA device"
+        if not args.cuda_envs:
+            why = "not asked (--cuda-envs)"
+        elif not torch_available():
+            why = "torch is not installed"
+        print(f"torch backend, GPU: not measured ({why})")
     st, ke = s["single_step_us"], s["single_kernel_us"]
     print(f"single env step {st['min']:.0f}-{st['best']:.0f} us, of which the plant's kernel "
           f"call (SealPlant.advance) {ke['min']:.0f}-{ke['best']:.0f} us")
@@ -388,7 +445,10 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=5000)
     ap.add_argument("--vec-envs", type=int, nargs="*", default=[16, 64, 256])
     ap.add_argument("--vec-steps", type=int, default=200)
+    ap.add_argument("--episodes", type=int, default=1,
+                    help="whole episodes of the default vector env per round (0: none)")
     ap.add_argument("--torch-envs", type=int, nargs="*", default=[64])
+    ap.add_argument("--cuda-envs", type=int, nargs="*", default=[1024, 4096])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--speed-ids", nargs="*",
                     default=["DualRotorSealSpeed-v2", "DualRotorSealSpeed-v1"])
@@ -405,6 +465,7 @@ def main() -> None:
         rounds = [one_round(args, envs) for _ in range(args.repeat)]
     s = summarise(rounds)
     s["load_average"] = {"start": load_start, "end": os.getloadavg()}  # 1, 5, 15 min
+    s["cuda_device"] = cuda_device()
     if not args.speed_only:
         s["crossover_envs"] = crossover(s, args.vec_envs)
         s["threadpool_limit_us"] = threadpool_limit_cost()

@@ -16,6 +16,9 @@ or more).
 The suite runs a 150-step episode (~10 s; 2000 steps take ~2 min of CPU at 1e-13);
 issue 16's check is the 2000-step one: ``TORCH_CHECK_STEPS=2000 pytest
 tests/test_env_torch.py`` (run on this branch: passes, 3.6e-7 at tolerance 1e-10 as above).
+``TORCH_CHECK_DEVICE=cuda`` (or ``cuda:N``) runs the same comparison with the backend on a
+GPU (skipped where torch sees none; ``experiments/gpu_check.sh`` runs it on a lent
+accelerator).
 """
 
 from __future__ import annotations
@@ -32,13 +35,17 @@ from dualrotor_gym.errors import ParameterError  # noqa: E402
 
 REW_RTOL = 1e-9  # see the module notes
 NEWTON_TOL = 1e-13  # both backends to round-off (see the module notes)
+#: the backend compared with the numba kernel (``TORCH_CHECK_DEVICE``; see the module notes)
+DEVICE = os.environ.get("TORCH_CHECK_DEVICE", "torch-cpu")
 
 
 def test_torch_backend_equals_numba_over_an_episode() -> None:
+    if DEVICE.startswith("cuda") and not torch.cuda.is_available():
+        pytest.skip(f"TORCH_CHECK_DEVICE={DEVICE}: torch sees no CUDA device")
     n, steps = 2, int(os.environ.get("TORCH_CHECK_STEPS", "150"))
     kw = {"k_s": (2e7, 6e7), "mu": (0.2, 0.35), "max_episode_steps": steps}
     envs = [DualRotorSealVectorEnv(n, parallel=False, **kw),
-            DualRotorSealVectorEnv(n, device="torch-cpu", **kw)]
+            DualRotorSealVectorEnv(n, device=DEVICE, **kw)]
     rng = np.random.default_rng(0)
     acts = rng.uniform(-0.3, 0.3, (steps, n, 4)).astype(np.float32)
     res = []
