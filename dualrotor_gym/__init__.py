@@ -47,6 +47,12 @@ def _register() -> None:
                      vector_entry_point="dualrotor_gym.envs.vector_speed_env:"
                                         "DualRotorSealSpeedV2VectorEnv",
                      max_episode_steps=4000)
+    if "DualRotorSealSpeed-v3" not in gym.registry:
+        gym.register(id="DualRotorSealSpeed-v3",
+                     entry_point="dualrotor_gym.envs.speed_env_v3:DualRotorSealSpeedV3Env",
+                     vector_entry_point="dualrotor_gym.envs.vector_speed_env:"
+                                        "DualRotorSealSpeedV3VectorEnv",
+                     max_episode_steps=4000)
 
 
 _register()

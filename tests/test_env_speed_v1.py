@@ -50,7 +50,8 @@ def test_grid_growth_bilinear_and_clamped() -> None:
     assert grid_growth(lp, ratio, g, 9.0, 90.0) == pytest.approx(g[-1, -1], rel=1e-14)
 
 
-@pytest.mark.parametrize("env_id", ["DualRotorSealSpeed-v1", "DualRotorSealSpeed-v2"])
+@pytest.mark.parametrize("env_id", ["DualRotorSealSpeed-v1", "DualRotorSealSpeed-v2",
+                                    "DualRotorSealSpeed-v3"])
 def test_vector_env_equals_sync_vector_env(env_id: str) -> None:
     # v2: the same machinery with v2's template (adaptive quadrature; its floor is not
     # reached in these 15 steps: tests/test_env_speed_v2.py covers it on the single env)
@@ -83,10 +84,11 @@ def test_vector_env_equals_sync_vector_env(env_id: str) -> None:
     ref.close()
 
 
-def test_vector_env_parallel_equals_serial() -> None:
+@pytest.mark.parametrize("env_id", ["DualRotorSealSpeed-v1", "DualRotorSealSpeed-v3"])
+def test_vector_env_parallel_equals_serial(env_id: str) -> None:
     kw = {"max_episode_steps": STEPS, "vectorization_mode": "vector_entry_point"}
-    a_env = gym.make_vec("DualRotorSealSpeed-v1", num_envs=2, **kw)
-    b_env = gym.make_vec("DualRotorSealSpeed-v1", num_envs=2, parallel=True, **kw)
+    a_env = gym.make_vec(env_id, num_envs=2, **kw)
+    b_env = gym.make_vec(env_id, num_envs=2, parallel=True, **kw)
     oa, _ = a_env.reset(seed=2)
     ob, _ = b_env.reset(seed=2)
     act = np.ones((2, 2), np.float32)

@@ -76,10 +76,15 @@ TWINS = {
         "tests/test_env_kernel_helpers.py::test_newton_matrix_is_plain_sums_bit_for_bit",
     "envs/_kernels/newton.py:contact_state": f"{HERE}::test_contact_state",
     "envs/_kernels/speed_restart.py:restart_acceleration": f"{HERE}::test_restart_acceleration",
-    "envs/_kernels/speed_restart.py:_lu_solve": f"{HERE}::test_restart_acceleration",
+    "envs/_kernels/lapack.py:lu_factor_t": f"{HERE}::test_lapack_lu_equals_scipys",
+    "envs/_kernels/lapack.py:lu_solve_t": f"{HERE}::test_lapack_lu_equals_scipys",
     "envs/_kernels/speed_grid.py:grid_growth": f"{HERE}::test_grid_growth",
     "envs/_kernels/speed_grid.py:grid_growth_batch": f"{HERE}::test_grid_growth",
     "envs/_kernels/speed.py:speed_env_step":
+        "tests/test_env_speed.py::test_fixed_rate_equals_simulate_speed_ramp",
+    "envs/_kernels/speed.py:_speed_matrices":
+        "tests/test_env_speed.py::test_fixed_rate_equals_simulate_speed_ramp",
+    "envs/_kernels/speed.py:_seal_columns":
         "tests/test_env_speed.py::test_fixed_rate_equals_simulate_speed_ramp",
     "envs/_kernels/step.py:_seal_rows":
         "tests/test_env_kernel_helpers.py::test_column_products_equal_gemv_bit_for_bit",
@@ -357,6 +362,46 @@ def test_restart_acceleration(quadrature: str) -> None:
         np.testing.assert_array_equal(p.a, expected)
         p.a[:] = a_now  # the env goes on as before
     env.close()
+
+
+def test_lapack_lu_equals_scipys() -> None:
+    """The kernels' LAPACK calls against SciPy's (the same dgetrf / dgetrs on the same
+    memory, so bit for bit): ``lu_factor_t`` of a C-order ``A^T`` is
+    ``scipy.linalg.lu_factor(A)``, and ``lu_solve_t`` solves with it as
+    ``scipy.linalg.lu_solve`` does (``trans=False``: ``A x = b`` with a Fortran-order
+    factor), for one right-hand side and for several."""
+    import scipy.linalg as sla
+
+    from dualrotor_gym.envs._kernels.lapack import lu_factor_t, lu_solve_t
+
+    rng = np.random.default_rng(3)
+    n = 12
+    A = rng.normal(size=(n, n)) + n * np.eye(n)
+    lu_ref, piv_ref = sla.lu_factor(A)
+    mem = np.ascontiguousarray(A.T)  # C-order memory of A in Fortran order
+    piv1 = np.empty(n, dtype=np.int32)
+    assert lu_factor_t(mem, piv1) == 0
+    np.testing.assert_array_equal(mem, lu_ref.T)
+    np.testing.assert_array_equal(piv1, piv_ref + 1)
+    b = rng.normal(size=n)
+    x = b.copy()
+    assert lu_solve_t(mem, piv1, x, 1, False) == 0
+    np.testing.assert_array_equal(x, sla.lu_solve((lu_ref, piv_ref), b))
+    B = rng.normal(size=(n, 3))
+    X = np.ascontiguousarray(B.T)  # each row one right-hand side
+    assert lu_solve_t(mem, piv1, X, 3, False) == 0
+    np.testing.assert_array_equal(X.T, sla.lu_solve((lu_ref, piv_ref), B))
+    # trans=True on the factors of A^T's memory solves with the matrix it holds, A^T ...
+    y = b.copy()
+    lu_solve_t(mem, piv1, y, 1, True)
+    np.testing.assert_allclose(A.T @ y, b, rtol=0, atol=1e-12 * np.abs(b).max())
+    # ... i.e. the factors of C-order J solve J x = b (what the speed kernel does)
+    J = rng.normal(size=(n, n)) + n * np.eye(n)
+    Jm = J.copy()
+    lu_factor_t(Jm, piv1)
+    z = b.copy()
+    lu_solve_t(Jm, piv1, z, 1, True)
+    np.testing.assert_allclose(z, np.linalg.solve(J, b), rtol=1e-12)
 
 
 def test_grid_growth() -> None:

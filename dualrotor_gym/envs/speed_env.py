@@ -25,6 +25,8 @@ from dualrotor_gym.errors import ParameterError
 _speed_kernel = _sk.speed_env_step
 _restart_kernel = cast(Callable[..., int], _sr.restart_acceleration)
 BANDS = ("reduced", "full", "none")
+#: where the speed-dependent matrices are formed (see ``speed_matrices``)
+SPEED_MATRICES = ("substep", "step")
 #: with ``independent_hp`` the HP speed is kept >= this x the LP speed (the seal model is
 #: coarse near equal speeds, where its sliding speed vanishes); an env's ``hp_floor``
 HP_FLOOR_RATIO = 1.05
@@ -59,6 +61,8 @@ class SpeedPlant(SealPlant):
         self.speed = np.array(self.w, dtype=np.float64)
         self.rate = np.zeros(2)
         self.rate_prev = np.zeros(2)
+        #: form the effective matrix once per control step (``speed_matrices="step"``)
+        self.per_step = False
 
     def start(self, q0: NDArray[np.float64], v0: NDArray[np.float64]) -> None:
         super().start(q0, v0)
@@ -84,6 +88,7 @@ class SpeedPlant(SealPlant):
             *self.mats, self.unb_rows_x, self.unb_rows_y, self.act_rows, self.TsT, self.Ts,
             self.dt,
             self.speed, self.rate, self.q, self.v, self.a, self.theta, self.g, self.n_sub,
+            self.per_step,
             self.unb_mag, self.unb_phase, self.unb_rotor, self.f_act, self.u_cmd, self.lag,
             *self.seal_args, self.newton_tol, self.max_newton, self.sens_rows,
             self.divergence_limit, self.y, self.yd, self.ys, self.z, self.mu_track,
@@ -178,6 +183,15 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
         ``stability.stability_vs_speed`` on the FE model (about 1 s per speed).
     band_points : int
         Speeds of the band scan (default 9).
+    speed_matrices : {"substep", "step"}
+        Where the speed-dependent matrices (gyroscopic damping ``wL G_LP + wH G_HP`` and
+        ``wL' G_LP + wH' G_HP``) and the Newmark effective matrix are formed: at each
+        substep's end speeds, with an LU factorisation per substep ("substep", the
+        default, v0-v2), or once per control step at the mean of its substeps' end speeds,
+        factorised once ("step", ``DualRotorSealSpeed-v3``'s: ~2.5x cheaper a step, and
+        the gyroscopic terms off by at most ``(n_sub - 1) / 2`` substeps of speed change;
+        docs/speed_v1.md, "v3"). The unbalance, spin angles and seal use each substep's
+        speeds either way.
     **kwargs
         Every argument of ``DualRotorSeal-v0`` (seal ranges, split, unbalance, sensors,
         actuators, force_limit, model, dt, control_dt, reward weights, ...). Note the
@@ -200,7 +214,11 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
                  lp_rate_limit: float | None = None, hp_rate_limit: float | None = None,
                  independent_hp: bool = False, control_forces: bool = False,
                  w_speed: float = 10.0, band: str = "reduced", band_points: int = 9,
-                 **kwargs: Any) -> None:
+                 speed_matrices: str = "substep", **kwargs: Any) -> None:
+        if speed_matrices not in SPEED_MATRICES:
+            raise ParameterError(f"speed_matrices must be one of {SPEED_MATRICES}, got "
+                                 f"{speed_matrices!r}")
+        self.speed_matrices = speed_matrices  # (before the plant is built)
         kwargs["system"] = resolve_system(kwargs.get("system"))
         # defaults: the shipped engine's, scaled by the rotor's operating LP speed
         s = kwargs["system"].spec.lp_rpm / ENGINE_LP_RPM
@@ -269,6 +287,7 @@ class DualRotorSealSpeedEnv(DualRotorSealEnv):
                                 divergence_limit=lim)
         self.plant.lag = 1.0 if self.actuator_tau == 0 else float(
             -np.expm1(-self.dt / self.actuator_tau))
+        self.plant.per_step = self.speed_matrices == "step"
 
     def __getstate__(self) -> dict[str, Any]:
         state = super().__getstate__()

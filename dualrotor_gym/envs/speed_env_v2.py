@@ -48,6 +48,8 @@ class DualRotorSealSpeedV2Env(DualRotorSealSpeedV1Env):
 
     Version History
     ---------------
+    v3: the speed-dependent matrices once per control step:
+    :class:`~dualrotor_gym.envs.speed_env_v3.DualRotorSealSpeedV3Env`.
     v2: HP floor 0.95 x LP, adaptive seal quadrature (this class).
     v1: :class:`~dualrotor_gym.envs.speed_env_v1.DualRotorSealSpeedV1Env`.
     """

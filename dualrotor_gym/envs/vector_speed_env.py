@@ -36,6 +36,7 @@ from dualrotor_gym.envs._threads import KernelChoice
 from dualrotor_gym.envs.speed_env import SpeedPlant
 from dualrotor_gym.envs.speed_env_v1 import DualRotorSealSpeedV1Env
 from dualrotor_gym.envs.speed_env_v2 import DualRotorSealSpeedV2Env
+from dualrotor_gym.envs.speed_env_v3 import DualRotorSealSpeedV3Env
 from dualrotor_gym.envs.speed_rewards import speed_reward_terms, track_distance
 from dualrotor_gym.envs.vector_env import DualRotorSealVectorEnv
 from dualrotor_gym.errors import ParameterError
@@ -171,7 +172,7 @@ class DualRotorSealSpeedVectorEnv(DualRotorSealVectorEnv):
         self._choice.run(
             (_batch, _batch_parallel), active, restart, self._codes, *p.mats,
             p.unb_rows_x, p.unb_rows_y, p.act_rows, p.TsT, p.Ts, *p.M_lu, p.dt, sp["speed"],
-            sp["rate"], st["q"], st["v"], st["a"], st["theta"], st["g"], p.n_sub,
+            sp["rate"], st["q"], st["v"], st["a"], st["theta"], st["g"], p.n_sub, p.per_step,
             self._unb_mag, p.unb_phase, p.unb_rotor, st["f_act"], st["u_cmd"], p.lag,
             *self._seal, p.newton_tol, p.max_newton, p.sens_rows, p.divergence_limit,
             st["y"], st["yd"], st["ys"], st["z"], p.mu_track, st["resid"], self._stats,
@@ -225,4 +226,12 @@ class DualRotorSealSpeedV2VectorEnv(DualRotorSealSpeedVectorEnv):
     env_class = DualRotorSealSpeedV2Env
 
 
-__all__ = ["COMPARED_INFO", "DualRotorSealSpeedV2VectorEnv", "DualRotorSealSpeedVectorEnv"]
+class DualRotorSealSpeedV3VectorEnv(DualRotorSealSpeedVectorEnv):
+    """``num_envs`` copies of ``DualRotorSealSpeed-v3`` (the template's ``speed_matrices``,
+    ``"step"``, reaches the kernel through its plant)."""
+
+    env_class = DualRotorSealSpeedV3Env
+
+
+__all__ = ["COMPARED_INFO", "DualRotorSealSpeedV2VectorEnv", "DualRotorSealSpeedV3VectorEnv",
+           "DualRotorSealSpeedVectorEnv"]

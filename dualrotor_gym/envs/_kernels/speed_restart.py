@@ -18,44 +18,18 @@ SciPy's ``lu_factor(M)``, the call ``scipy.linalg.lu_solve`` makes: on the devel
 machine the kernel equals the twin bit for bit (tested), so the env's numbers did not move
 when the formula left Python.
 
-``dgetrs`` is SciPy's (``scipy.linalg.cython_lapack``), bound by name through
-``llvmlite.binding.add_symbol`` at import (an external function by name keeps the kernels
-cacheable, which a ctypes pointer would not).
+``dgetrs`` is SciPy's, bound by name (:mod:`.lapack`).
 """
 
 from __future__ import annotations
 
-from typing import Any
-
-import llvmlite.binding as ll
 import numpy as np
-from numba import njit, types
-from numba.core.extending import get_cython_function_address
+from numba import njit
 
+from dualrotor_gym.envs._kernels.lapack import lu_solve_t
 from dualrotor_gym.kernels.seal import seal_load_kernel
 
 __all__ = ["restart_acceleration"]
-
-_SYMBOL = "dualrotor_gym_scipy_dgetrs"
-ll.add_symbol(_SYMBOL, get_cython_function_address("scipy.linalg.cython_lapack", "dgetrs"))
-_p = types.voidptr
-# dgetrs(trans, n, nrhs, a, lda, ipiv, b, ldb, info): Fortran, every argument by pointer
-_dgetrs: Any = types.ExternalFunction(_SYMBOL, types.void(_p, _p, _p, _p, _p, _p, _p, _p, _p))
-_TRANS_N = 78  # ord("N")
-
-
-@njit(cache=True)
-def _lu_solve(lu_t, piv1, b):
-    """``b <- M^-1 b`` from ``M``'s LU: ``lu_t`` the transpose of SciPy's (Fortran-order)
-    ``lu_factor`` array, i.e. its memory as a C-order array; ``piv1`` its pivots + 1
-    (int32, LAPACK's 1-based). Returns LAPACK's ``info`` (0: solved)."""
-    ints = np.empty(5, dtype=np.int32)  # n, nrhs, lda, ldb, info
-    n = b.shape[0]
-    ints[0], ints[1], ints[2], ints[3], ints[4] = n, 1, n, n, 0
-    trans = np.full(1, _TRANS_N, dtype=np.uint8)
-    _dgetrs(trans.ctypes, ints[0:1].ctypes, ints[1:2].ctypes, lu_t.ctypes, ints[2:3].ctypes,
-            piv1.ctypes, b.ctypes, ints[3:4].ctypes, ints[4:5].ctypes)
-    return ints[4]
 
 
 @njit(cache=True)
@@ -71,7 +45,8 @@ def restart_acceleration(C, K, G_lp, G_hp, Ar, Ux, Uy, Ts, lu_t, piv1, w, wd, q,
     Ar, Ux, Uy, Ts : (n_act, n), (n_unb, n), (n_unb, n), (8, n)
         Basis rows of the actuated, unbalance x / y and seal DOFs.
     lu_t, piv1 : (n, n), (n,) int32
-        ``M``'s LU (see :func:`_lu_solve`).
+        ``M``'s LU: the transpose of SciPy's (Fortran-order) ``lu_factor`` array, i.e. its
+        memory as a C-order array, and its pivots + 1 (LAPACK's 1-based).
     w, wd : (2,)
         LP and HP speeds now (rad/s) and the new rates (rad/s^2).
     q, v, a, theta, f_act : (n,), (n,), (n,), (2,), (n_act,)
@@ -104,7 +79,7 @@ def restart_acceleration(C, K, G_lp, G_hp, Ar, Ux, Uy, Ts, lu_t, piv1, w, wd, q,
         dv = cv[j] + w[0] * glv[j] + w[1] * ghv[j]
         kqj = kq[j] + wd[0] * glq[j] + wd[1] * ghq[j]
         b[j] = ((f[j] + fs[j]) - dv) - kqj
-    info = _lu_solve(lu_t, piv1, b)
+    info = lu_solve_t(lu_t, piv1, b, 1, False)  # M a = b with SciPy's LU of M
     for j in range(n):
         a[j] = b[j]
     return info

@@ -29,9 +29,9 @@ __all__ = ["speed_step_batch", "speed_step_batch_parallel"]
 
 @njit(cache=True)
 def _one(i, active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, lu_t, piv1, h,
-         w, wd, q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag,
-         k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
-         newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, z,
+         w, wd, q, v, a, theta, g, n_sub, per_step, unb_mag, unb_phase, unb_rotor, f_act,
+         u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
+         n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd, out_seal, z,
          mu_track, out_res, stats, info):
     """Rotor ``i`` of the batch through the single env's kernels (if active): the restart
     of its acceleration (if ``restart[i]``), then the control step."""
@@ -44,16 +44,16 @@ def _one(i, active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, lu
                              face_offset[i], lateral[i], gl_x[i], gl_w[i], n_uniform[i])
     codes[i] = speed_env_step(
         M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, h, w[i], wd[i], q[i], v[i], a[i], theta[i],
-        g[i], n_sub, unb_mag[i], unb_phase, unb_rotor, f_act[i], u_cmd[i], lag, k_s[i], z0[i],
-        mu[i], r_s[i], eps_v[i], face_sign[i], face_offset[i], lateral[i], gl_x[i], gl_w[i],
-        n_uniform[i], newton_tol, max_newton, sens_rows, divergence_limit, out_y[i],
-        out_yd[i], out_seal[i], z[i], mu_track, out_res[i], stats[i], info[i])
+        g[i], n_sub, per_step, unb_mag[i], unb_phase, unb_rotor, f_act[i], u_cmd[i], lag,
+        k_s[i], z0[i], mu[i], r_s[i], eps_v[i], face_sign[i], face_offset[i], lateral[i],
+        gl_x[i], gl_w[i], n_uniform[i], newton_tol, max_newton, sens_rows, divergence_limit,
+        out_y[i], out_yd[i], out_seal[i], z[i], mu_track, out_res[i], stats[i], info[i])
 
 
 @njit(cache=True)
 def speed_step_batch(active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, lu_t,
-                     piv1, h, w, wd, q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor,
-                     f_act, u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset,
+                     piv1, h, w, wd, q, v, a, theta, g, n_sub, per_step, unb_mag, unb_phase,
+                     unb_rotor, f_act, u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset,
                      lateral, gl_x, gl_w, n_uniform, newton_tol, max_newton, sens_rows,
                      divergence_limit, out_y, out_yd, out_seal, z, mu_track, out_res, stats,
                      info):
@@ -64,27 +64,27 @@ def speed_step_batch(active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, Ts
     state, seal parameters, outputs) with a leading axis of ``N`` rotors; ``active`` (N,)
     selects the rotors stepped, ``restart`` (N,) those whose acceleration is first made
     consistent with their new rates (:func:`~dualrotor_gym.envs._kernels.speed_restart.
-    restart_acceleration`, with ``M``'s LU ``lu_t, piv1``).
+    restart_acceleration`, with ``M``'s LU ``lu_t, piv1``); ``per_step`` (bool) is shared.
     """
     for i in range(active.shape[0]):
         _one(i, active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, lu_t, piv1,
-             h, w, wd, q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd,
-             lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
+             h, w, wd, q, v, a, theta, g, n_sub, per_step, unb_mag, unb_phase, unb_rotor, f_act,
+             u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
              n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd,
              out_seal, z, mu_track, out_res, stats, info)
 
 
 @njit(cache=True, parallel=True)
 def speed_step_batch_parallel(active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT,
-                              Ts, lu_t, piv1, h, w, wd, q, v, a, theta, g, n_sub, unb_mag,
-                              unb_phase, unb_rotor, f_act, u_cmd, lag, k_s, z0, mu, r_s, eps_v,
-                              face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
+                              Ts, lu_t, piv1, h, w, wd, q, v, a, theta, g, n_sub, per_step,
+                              unb_mag, unb_phase, unb_rotor, f_act, u_cmd, lag, k_s, z0, mu,
+                              r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w, n_uniform,
                               newton_tol, max_newton, sens_rows, divergence_limit, out_y,
                               out_yd, out_seal, z, mu_track, out_res, stats, info):
     """:func:`speed_step_batch` with the rotors spread over numba's threads."""
     for i in prange(active.shape[0]):
         _one(i, active, restart, codes, M, C, K, G_lp, G_hp, Ux, Uy, Ar, TsT, Ts, lu_t, piv1,
-             h, w, wd, q, v, a, theta, g, n_sub, unb_mag, unb_phase, unb_rotor, f_act, u_cmd,
-             lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
+             h, w, wd, q, v, a, theta, g, n_sub, per_step, unb_mag, unb_phase, unb_rotor, f_act,
+             u_cmd, lag, k_s, z0, mu, r_s, eps_v, face_sign, face_offset, lateral, gl_x, gl_w,
              n_uniform, newton_tol, max_newton, sens_rows, divergence_limit, out_y, out_yd,
              out_seal, z, mu_track, out_res, stats, info)
