@@ -37,8 +37,9 @@ _POLICIES = Path(__file__).resolve().parent / "policies"
 #: the policy shipped for each env id (``ppo`` without a path picks the env's)
 SHIPPED_POLICIES = {"DualRotorSeal-v1": _POLICIES / "ppo_seal_v1",
                     "DualRotorSeal-v0": _POLICIES / "ppo_seal_v0",
-                    # warm-started from a behaviour-cloned planner; see its README
-                    "DualRotorSealSpeed-v2": _POLICIES / "ppo_speed_v2"}
+                    # warm-started from a behaviour-cloned planner; see their READMEs
+                    "DualRotorSealSpeed-v2": _POLICIES / "ppo_speed_v2",
+                    "DualRotorSealSpeed-v3": _POLICIES / "ppo_speed_v3"}
 #: the default shipped policy (the current env version's)
 SHIPPED_POLICY = SHIPPED_POLICIES["DualRotorSeal-v1"]
 

@@ -1,7 +1,7 @@
 """Benchmark: env steps per second against Gymnasium's ``Pendulum-v1`` and the machine's dgemm.
 
 Run: ``python experiments/bench_env.py [--repeat 3] [--steps 5000] [--vec-steps 200]
-[--vec-envs 16 64 256] [--torch-envs 64] [--cuda-envs 1024 4096] [--speed-envs 16]
+[--vec-envs 16 64 256] [--torch-envs 64] [--cuda-envs 1024 4096] [--speed-envs 16 64]
 [--speed-only] [--json]``.
 
 One run measures, in rounds that interleave every figure (so that all see the same load
@@ -32,7 +32,7 @@ from other processes; ``--repeat`` rounds, best and spread reported):
   BLAS thread, the yardstick of the achieved GFLOP/s: a vector env step does ``n_sub``
   products of its ``(N, n_in) @ (n_in, n_out)`` linear operator, ``2 n_sub n_in n_out``
   flops per env-step (the seal's Newton, the tracker and Python are not counted);
-- the speed task (issue 12; ``--speed-ids``, default ``DualRotorSealSpeed-v2`` and ``-v1``):
+- the speed task (issue 12; ``--speed-ids``, default ``DualRotorSealSpeed-v3`` and ``-v2``):
   the single env (``gymnasium.make``) and its native vector env at each ``--speed-envs``
   size with the serial kernel, the ``prange`` one (in the layer the process runs: the
   vector envs' default, TBB where it loads, unless ``NUMBA_THREADING_LAYER`` says) and the
@@ -451,10 +451,10 @@ def main() -> None:
     ap.add_argument("--cuda-envs", type=int, nargs="*", default=[1024, 4096])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--speed-ids", nargs="*",
-                    default=["DualRotorSealSpeed-v2", "DualRotorSealSpeed-v1"])
-    ap.add_argument("--speed-envs", type=int, nargs="*", default=[16])
+                    default=["DualRotorSealSpeed-v3", "DualRotorSealSpeed-v2"])
+    ap.add_argument("--speed-envs", type=int, nargs="*", default=[16, 64])
     ap.add_argument("--speed-steps", type=int, default=600)
-    ap.add_argument("--speed-vec-steps", type=int, default=50)
+    ap.add_argument("--speed-vec-steps", type=int, default=150)
     ap.add_argument("--speed-only", action="store_true")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()

@@ -1,7 +1,7 @@
 """Benchmark: env-steps/s of the native speed-task vector env vs the single env.
 
-Run: ``python experiments/bench_speed_env.py [--env DualRotorSealSpeed-v2] [--steps 400]
-[--vec-envs 2 8 16] [--vec-steps 100] [--repeat 2] [--threading-layer workqueue]
+Run: ``python experiments/bench_speed_env.py [--env DualRotorSealSpeed-v3] [--steps 400]
+[--vec-envs 2 8 16 64] [--vec-steps 100] [--repeat 2] [--threading-layer workqueue]
 [--actions random|max] [--breakdown 16]`` (``experiments/bench_env.py`` runs the same
 measurement in its rounds, ``--speed-envs``). ``--breakdown N`` also splits the single
 and the ``N``-env serial vector step into the kernel call and the rest.
@@ -32,7 +32,7 @@ from threadpoolctl import threadpool_limits
 
 import dualrotor_gym  # noqa: F401
 
-ENV = "DualRotorSealSpeed-v2"
+ENV = "DualRotorSealSpeed-v3"
 
 
 def _actions(kind: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -126,7 +126,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--env", default=ENV)
     ap.add_argument("--steps", type=int, default=400)
-    ap.add_argument("--vec-envs", type=int, nargs="*", default=[2, 8, 16])
+    ap.add_argument("--vec-envs", type=int, nargs="*", default=[2, 8, 16, 64])
     ap.add_argument("--vec-steps", type=int, default=100)
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--threading-layer", default=None,

@@ -167,7 +167,7 @@ def test_tensorboard_missing_is_a_clear_error(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("env_id", ["DualRotorSeal-v1", "DualRotorSeal-v0",
-                                    "DualRotorSealSpeed-v2"])
+                                    "DualRotorSealSpeed-v2", "DualRotorSealSpeed-v3"])
 def test_shipped_policy_acts_in_its_env(env_id: str) -> None:
     from agents.ppo import SHIPPED_POLICIES
 

@@ -13,9 +13,10 @@ from agents.speed import COST_PATHS, PATHS
 STEPS = 15
 
 
+@pytest.mark.parametrize("env_id", ["DualRotorSealSpeed-v1", "DualRotorSealSpeed-v3"])
 @pytest.mark.parametrize("name", ["ramp", "planner"])
-def test_baseline_runs_toward_the_target(name: str) -> None:
-    env = gym.make("DualRotorSealSpeed-v1", max_episode_steps=STEPS, control_forces=True)
+def test_baseline_runs_toward_the_target(name: str, env_id: str) -> None:
+    env = gym.make(env_id, max_episode_steps=STEPS, control_forces=True)
     agent = make_agent(name, env)
     obs, info = env.reset(seed=0)
     lp0 = info["lp_speed_rpm"]

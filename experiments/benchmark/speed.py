@@ -7,13 +7,15 @@ Run from the repository root::
     python experiments/benchmark/speed.py --episodes 1 --max-steps 50 --out /tmp/s  # smoke
 
 Every cell is :func:`agents.evaluate.evaluate` (the protocol) of one agent (``stay`` = the
-``zero`` agent: rates 0; ``ramp``; ``planner``; in the damper case only, the ramp with
+``zero`` agent: rates 0; ``ramp``; ``planner``; in the damper cases only, the ramp with
 gain-scheduled dampers: ``velocity_sched``, ``lqr_sched`` (privileged full state),
-``lqg_sched``; in the v2 case only, ``ppo``: the shipped
-``agents/policies/ppo_speed_v2``) on one case (``default``: the default seal;
-``train``/``test``: the v1 splits; ``dampers``: the default seal with
+``lqg_sched``; in the v2 and v3 cases only, ``ppo``: the policy shipped for the env,
+``agents/policies/ppo_speed_v2`` / ``ppo_speed_v3``) on one case (``default``: the
+default seal; ``train``/``test``: the v1 splits; ``dampers``: the default seal with
 ``control_forces=True``; ``v2``: ``DualRotorSealSpeed-v2``'s default seal, where the HP
-may ride below the LP), ``--episodes`` protocol episodes from seed ``--seed``.
+may ride below the LP; ``v3``, ``v3_dampers``: ``DualRotorSealSpeed-v3``, v2's task with
+the speed-dependent matrices formed once a control step, without and with the dampers),
+``--episodes`` protocol episodes from seed ``--seed``.
 Writes ``speed/results.json`` (every cell's evaluation document),
 ``speed/results.md`` (means of the metrics) and ``speed/speed_vs_time.png`` (each agent's
 LP and HP speed against time in the first episode of each case, with the targets, the
@@ -51,11 +53,15 @@ AGENTS = {"stay": "zero", "ramp": "ramp", "planner": "planner", "velocity_sched"
 CASES: dict[str, dict[str, Any]] = {"default": {}, "train": {"split": "train"},
                                     "test": {"split": "test"},
                                     "dampers": {"control_forces": True},
-                                    "v2": {"env_id": "DualRotorSealSpeed-v2"}}
+                                    "v2": {"env_id": "DualRotorSealSpeed-v2"},
+                                    "v3": {"env_id": "DualRotorSealSpeed-v3"},
+                                    "v3_dampers": {"env_id": "DualRotorSealSpeed-v3",
+                                                   "control_forces": True}}
 #: the agents that need the damper actions
 FORCE_AGENTS = ("velocity_sched", "lqr_sched", "lqg_sched")
-#: the cases an agent runs on when not every case (``ppo``: its shipped policy is for v2)
-ONLY_CASES = {"ppo": ("v2",)}
+#: the cases an agent runs on when not every case (``ppo``: the shipped policies are for
+#: v2 and v3, ``agents/policies/ppo_speed_v2`` and ``ppo_speed_v3``)
+ONLY_CASES = {"ppo": ("v2", "v3")}
 OUT = Path(__file__).parent / "speed"
 
 
