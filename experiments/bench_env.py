@@ -1,7 +1,7 @@
 """Benchmark: env steps per second against Gymnasium's ``Pendulum-v1`` and the machine's dgemm.
 
 Run: ``python experiments/bench_env.py [--repeat 3] [--steps 5000] [--vec-steps 200]
-[--vec-envs 16 64 256] [--torch-envs 64] [--cuda-envs 1024 4096] [--speed-envs 16 64]
+[--vec-envs 16 64 256] [--torch-envs 64] [--cuda-envs 1024 4096] [--speed-envs 16 64 128]
 [--speed-only] [--json]``.
 
 One run measures, in rounds that interleave every figure (so that all see the same load
@@ -452,7 +452,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--speed-ids", nargs="*",
                     default=["DualRotorSealSpeed-v3", "DualRotorSealSpeed-v2"])
-    ap.add_argument("--speed-envs", type=int, nargs="*", default=[16, 64])
+    ap.add_argument("--speed-envs", type=int, nargs="*", default=[16, 64, 128])
     ap.add_argument("--speed-steps", type=int, default=600)
     ap.add_argument("--speed-vec-steps", type=int, default=150)
     ap.add_argument("--speed-only", action="store_true")
