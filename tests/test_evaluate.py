@@ -268,6 +268,27 @@ def _benchmark_module(name: str) -> Any:
     return mod
 
 
+def test_benchmark_run_speed_delegates_to_the_speed_benchmark(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """``run.py --speed`` runs ``speed.py`` (issue 12: the speed table and figure from the
+    benchmark's entry point) with the options given and its own defaults otherwise."""
+    import sys
+
+    bench = _benchmark_module("run")
+    here = str(Path(bench.__file__).parent)
+    monkeypatch.syspath_prepend(here)  # run.py imports speed.py from its folder
+    import speed
+
+    got: list[list[str]] = []
+    monkeypatch.setattr(speed, "main", lambda argv=None: got.append(list(argv)))
+    assert bench.main(["--speed"]) == 0
+    assert bench.main(["--speed", "--episodes", "5", "--seed", "2", "--out", "/x"]) == 0
+    assert got == [["--seed", "0"], ["--seed", "2", "--episodes", "5", "--out", "/x"]]
+    quick = bench.speed_argv(bench._parser().parse_args(["--speed", "--quick", "--out", "/y"]))
+    assert quick == ["--seed", "0", "--episodes", "1", "--max-steps", "50", "--out", "/y"]
+    sys.modules.pop("speed", None)
+
+
 def test_benchmark_reports_missing_agents(monkeypatch: pytest.MonkeyPatch) -> None:
     """experiments/benchmark/run.py: a missing policy is a 'Not evaluated' line of the
     report, not a crash; the document is strict JSON and the table has the agent's row."""

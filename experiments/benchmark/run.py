@@ -7,6 +7,7 @@ Run from the repository root::
     python experiments/benchmark/run.py --quick    # smoke run (2 short episodes, no figure)
     python experiments/benchmark/run.py --env DualRotorSeal-v0 --full --ppo-steps 1000000
                                                    # the published v0 benchmark
+    python experiments/benchmark/run.py --speed    # the speed task's (speed.py: speed/)
 
 ``--jobs N`` / ``--ray [ADDRESS]`` (:mod:`dualrotor_gym.parallel`) run the cells and the PPO
 training seeds as parallel tasks (N local processes, or Ray: a local instance, or a cluster
@@ -306,7 +307,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--env", default="DualRotorSeal-v1",
                    help="env version (default %(default)s; DualRotorSeal-v0: the published "
                         "v0 benchmark)")
-    p.add_argument("--episodes", type=int, default=20, help="episodes per cell (default 20)")
+    p.add_argument("--episodes", type=int, default=None,
+                   help="episodes per cell (default 20; with --speed, speed.py's 3)")
     p.add_argument("--seed", type=int, default=0, help="protocol seed (default 0)")
     p.add_argument("--max-episode-steps", type=int, default=None,
                    help="time limit, steps (default: the registration's, 2000 = 1 s)")
@@ -330,11 +332,37 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None,
                    help="output folder (default: v1/ for v1, this folder for v0; --quick: a "
                         "temporary one)")
+    p.add_argument("--speed", action="store_true",
+                   help="the speed task's benchmark instead (experiments/benchmark/speed.py: "
+                        "every case and agent, table and figure in speed/; --episodes, "
+                        "--seed, --out, --quick apply)")
     return p
+
+
+def speed_argv(args: argparse.Namespace) -> list[str]:
+    """The arguments of ``speed.py`` for ``run.py --speed`` (its defaults where not given;
+    ``--quick``: 1 episode of 50 steps into a temporary folder)."""
+    argv = ["--seed", str(args.seed)]
+    if args.quick:
+        argv += ["--episodes", "1", "--max-steps", "50",
+                 "--out", args.out or tempfile.mkdtemp(prefix="dualrotor_speed_bench_")]
+    else:
+        if args.episodes is not None:
+            argv += ["--episodes", str(args.episodes)]
+        if args.out is not None:
+            argv += ["--out", args.out]
+    return argv
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.speed:
+        import speed  # (experiments/benchmark/, beside this script)
+
+        speed.main(speed_argv(args))
+        return 0
+    if args.episodes is None:
+        args.episodes = 20
     check_env(args.env)
     if args.quick:
         args.episodes = min(args.episodes, 2)

@@ -5,6 +5,7 @@ Run from the repository root::
     python experiments/benchmark/speed.py                 # 3 episodes per case
     python experiments/benchmark/speed.py --episodes 1 --cases default
     python experiments/benchmark/speed.py --episodes 1 --max-steps 50 --out /tmp/s  # smoke
+    python experiments/benchmark/run.py --speed          # the same, through the benchmark
 
 Every cell is :func:`agents.evaluate.evaluate` (the protocol) of one agent (``stay`` = the
 ``zero`` agent: rates 0; ``ramp``; ``planner``; in the damper cases only, the ramp with
@@ -128,7 +129,7 @@ def figure(traces: dict[tuple[str, str], SpeedTrace], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
@@ -137,7 +138,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--max-steps", type=int, default=None,
                     help="shorter episodes (smoke runs; default: the registration's 4000)")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     tasks = [(n, c, a.episodes, a.seed, a.max_steps) for c in a.cases for n in a.agents
              if (n not in FORCE_AGENTS or CASES[c].get("control_forces"))
              and c in ONLY_CASES.get(n, CASES)]
