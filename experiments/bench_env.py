@@ -49,10 +49,10 @@ the cheapest: under random actions the seal goes from full to partial contact al
 episode and a step costs ~1.3-1.5x more by its end (measured, docs/throughput.md). So the
 default vector env is also measured over ``--episodes`` whole episodes of its 64 envs,
 their autoreset included (the single env's rate includes its resets likewise): the rate
-a training run sees, and the one the targets are judged by. BLAS runs one thread everywhere; numba's
-threads are left to the ``prange`` kernel. No timing is asserted anywhere. Done-when
-targets (issue 16): default vector env >= 2x Pendulum-v1 and >= 30% of the dgemm rate;
-single env >= 0.4x Pendulum-v1.
+a training run sees, and the one the targets are judged by. BLAS runs one thread
+everywhere; numba's threads are left to the ``prange`` kernel. No timing is asserted
+anywhere. Done-when targets (issue 16): default vector env >= 2x Pendulum-v1 and >= 30%
+of the dgemm rate; single env >= 0.4x Pendulum-v1.
 """
 
 from __future__ import annotations

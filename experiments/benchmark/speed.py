@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -139,6 +140,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--max-steps", type=int, default=None,
                     help="shorter episodes (smoke runs; default: the registration's 4000)")
     a = ap.parse_args(argv)
+    # the v1 cases run an out-of-date id on purpose: Gymnasium's notice would flood the log
+    warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
     tasks = [(n, c, a.episodes, a.seed, a.max_steps) for c in a.cases for n in a.agents
              if (n not in FORCE_AGENTS or CASES[c].get("control_forces"))
              and c in ONLY_CASES.get(n, CASES)]
