@@ -18,7 +18,7 @@ class DualRotorSealSpeedV3Env(DualRotorSealSpeedV2Env):
     matrix are those of the mean of the step's substep speeds, formed and factorised once,
     where v2 forms and factorises them at every substep's own speeds. The unbalance force,
     the spin angles, the seal's sliding speeds and the speed commands are unchanged. A step
-    costs ~2.5x less (the 78 x 78 LU factorisation was ~60 % of v2's step); the
+    costs ~2.5x less in its kernel (the 78 x 78 LU factorisations were ~60 % of v2's); the
     difference to v2 is that the gyroscopic terms see a speed off by at most 2 substeps'
     change (at the full default rates 0.12 rad/s LP, 0.16 rad/s HP: 6e-4 of the start
     speed, 1e-4 of the operating speed); what that changes is measured on the protocol

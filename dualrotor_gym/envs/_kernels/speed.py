@@ -145,9 +145,10 @@ def speed_env_step(
     D = np.empty((n, n))
     J = np.empty((n, n))
     B = np.empty((n, 9))  # [rhs, Ts']: Ts' once (np.linalg.solve leaves B as it is)
-    for i in range(n):
-        for j in range(8):
-            B[i, j + 1] = TsT[i, j]
+    if not per_step:  # (the per-step path solves with J's factors, not with B)
+        for i in range(n):
+            for j in range(8):
+                B[i, j + 1] = TsT[i, j]
     alpha = np.empty(n)
     beta = np.empty(n)
     rhs = np.empty(n)
