@@ -15,33 +15,18 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from scripts import load_script
 
 import dualrotor_gym  # noqa: F401
-from dualrotor_gym.envs.speed_env import DualRotorSealSpeedEnv
 from dualrotor_gym.errors import ParameterError
 
 KERNEL_RTOL = 1e-9  # as tests/test_env_speed.py: Newton's tolerance, far below physics
 STEPS = 300  # 0.15 s: at rate 0.7 the LP gains 63 rad/s (600 rpm) from 2000 rpm
 
 
-def _displacements(speed_matrices: str, action: float) -> np.ndarray:
-    e = DualRotorSealSpeedEnv(k_s=1e7, perturbation=1e-6, band="none",
-                              speed_matrices=speed_matrices)
-    e.reset(seed=1)
-    out = []
-    for _ in range(STEPS):
-        _, _, term, _, info = e.step(np.array([action], np.float32))
-        assert not term, info["status"]
-        out.append(info["support_displacement_m"])
-    return np.array(out)
-
-
 def test_step_matrices_match_substep_ones_to_first_order_in_the_rate() -> None:
-    diffs = {}
-    for action in (0.0, 0.35, 0.7):
-        ref = _displacements("substep", action)
-        got = _displacements("step", action)
-        diffs[action] = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
+    script = load_script("experiments/speed_v1/v3_accuracy.py", "v3_accuracy")
+    diffs = {action: script.relative_difference(action, STEPS) for action in (0.0, 0.35, 0.7)}
     # constant speed: the same equations, solved along other LU paths
     assert diffs[0.0] <= KERNEL_RTOL
     # the difference comes from the speed offset, first order in it: twice the rate, twice

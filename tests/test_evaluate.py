@@ -7,7 +7,6 @@ plant itself; the whole file runs in ~5 s (the env's numba kernels cached).
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import subprocess
@@ -17,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from scripts import load_script
 
 from agents.evaluate import (
     GROWTH_WINDOW_S,
@@ -259,22 +259,13 @@ def test_cli_does_not_import_agents() -> None:
 
 
 # ---------------------------------------------------------------------- benchmark script
-def _benchmark_module(name: str) -> Any:
-    path = Path(__file__).resolve().parents[1] / "experiments" / "benchmark" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"benchmark_{name}", path)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_benchmark_run_speed_delegates_to_the_speed_benchmark(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """``run.py --speed`` runs ``speed.py`` (issue 12: the speed table and figure from the
     benchmark's entry point) with the options given and its own defaults otherwise."""
     import sys
 
-    bench = _benchmark_module("run")
+    bench = load_script("experiments/benchmark/run.py", "benchmark_run")
     here = str(Path(bench.__file__).parent)
     monkeypatch.syspath_prepend(here)  # run.py imports speed.py from its folder
     import speed
@@ -292,7 +283,7 @@ def test_benchmark_run_speed_delegates_to_the_speed_benchmark(
 def test_benchmark_reports_missing_agents(monkeypatch: pytest.MonkeyPatch) -> None:
     """experiments/benchmark/run.py: a missing policy is a 'Not evaluated' line of the
     report, not a crash; the document is strict JSON and the table has the agent's row."""
-    bench = _benchmark_module("run")
+    bench = load_script("experiments/benchmark/run.py", "benchmark_run")
     monkeypatch.setattr(bench, "AGENTS", {"DualRotorSeal-v0": ("zero", "ppo:/nonexistent/policy")})
     monkeypatch.setattr(bench, "CASES", {"DualRotorSeal-v0": {"unstable": {}}})
     args = bench._parser().parse_args(["--env", "DualRotorSeal-v0",

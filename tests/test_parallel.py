@@ -15,6 +15,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
+from scripts import load_script
 
 from dualrotor_gym.cli import main
 from dualrotor_gym.errors import ParameterError
@@ -119,18 +120,6 @@ def test_evaluate_same_document_on_every_backend(ray_local: Any) -> None:
     assert evaluate("DualRotorSeal-v1", "zero", backend=Backend(ray=True), **kw) == serial
 
 
-def _benchmark_run() -> Any:
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "experiments" / "benchmark" / "run.py"
-    spec = importlib.util.spec_from_file_location("benchmark_run_parallel", path)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_benchmark_seed_resumes_from_its_checkpoint(tmp_path: Any,
                                                     monkeypatch: pytest.MonkeyPatch) -> None:
     """A seed folder with its config and a checkpoint but no result (a killed worker) is
@@ -140,7 +129,7 @@ def test_benchmark_seed_resumes_from_its_checkpoint(tmp_path: Any,
     import agents.train_ppo as tp
     from agents.ppo import CONFIG_FILE, MODEL_FILE, VECNORM_FILE
 
-    bench = _benchmark_run()
+    bench = load_script("experiments/benchmark/run.py", "benchmark_run_parallel")
     base = dataclasses.replace(tp.PPOConfig.tuned("DualRotorSeal-v1"), total_timesteps=100)
     calls: list[tuple[Any, str, bool]] = []
 
