@@ -4,7 +4,9 @@ Run: ``python experiments/bench_speed_env.py [--env DualRotorSealSpeed-v3] [--st
 [--vec-envs 2 8 16 64] [--vec-steps 100] [--repeat 2] [--threading-layer workqueue]
 [--actions random|max] [--breakdown 16]`` (``experiments/bench_env.py`` runs the same
 measurement in its rounds, ``--speed-envs``). ``--breakdown N`` also splits the single
-and the ``N``-env serial vector step into the kernel call and the rest.
+and the ``N``-env serial vector step into the kernel call and the rest, and prints what
+that split allows (:func:`ceiling`): the best ratio the vector env can reach on this
+machine's threads, and the kernel cost the 4x of issue 12 would need.
 
 The style of ``experiments/bench_env.py``: the single env through ``gymnasium.make``
 (default wrappers), the vector env through ``gymnasium.make_vec(...,
@@ -27,6 +29,7 @@ from typing import Any
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import gymnasium as gym
+import numba
 import numpy as np
 from threadpoolctl import threadpool_limits
 
@@ -82,10 +85,11 @@ def vector_rate(n_envs: int, n_steps: int, parallel: bool | None, layer: str | N
     return _rates(env, _actions(kind, (n_steps, *(env.action_space.shape or ()))), n_envs)
 
 
-def breakdown(n_envs: int, n_steps: int, env_id: str = ENV) -> dict[str, float]:
+def breakdown(n_envs: int, n_steps: int, env_id: str = ENV, vec_steps: int = 100
+              ) -> dict[str, float]:
     """Wall us per env-step of the whole step and of its kernel call: the single env
-    (``plant.advance``: restart + kernel) and the serial vector env (its batched kernel
-    call), random actions, after one warm-up step."""
+    (``plant.advance``: restart + kernel; ``n_steps`` steps) and the serial vector env (its
+    batched kernel call; ``vec_steps`` steps), random actions, after one warm-up step."""
     spent = [0.0]
     env = gym.make(env_id)
     env.reset(seed=0)
@@ -100,10 +104,33 @@ def breakdown(n_envs: int, n_steps: int, env_id: str = ENV) -> dict[str, float]:
     u = venv.unwrapped
     kernel = u._kernel  # type: ignore[attr-defined]
     u._kernel = lambda *a: _timed_call(kernel, a, spent)  # type: ignore[attr-defined]
-    shape = (max(n_steps // n_envs, 5), n_envs, *(venv.single_action_space.shape or ()))
+    shape = (vec_steps, n_envs, *(venv.single_action_space.shape or ()))
     vec = _split(venv, _actions("random", shape), spent, n_envs)
     return {"single_step_us": single[0], "single_kernel_us": single[1],
             "vec_step_us": vec[0], "vec_kernel_us": vec[1]}
+
+
+def ceiling(b: dict[str, float], threads: int, target: float = 4.0) -> dict[str, float]:
+    """What the split :func:`breakdown` measured allows: the vector env's best ratio to the
+    single env and the kernel cost a ``target`` ratio needs.
+
+    With ``K_s, P_s`` the single env's kernel and the rest of its step and ``K_v, P_v`` the
+    serial vector env's (us per env-step), ``threads`` cores at best divide ``K_v`` and
+    leave ``P_v`` (serial Python), so the ratio is at most
+    ``R_max = (K_s + P_s) / (K_v / threads + P_v)``. A cheaper kernel shrinks ``K_s`` and
+    ``K_v`` alike (the same kernel per rotor): ``target`` needs ``K_v <= (P_s - target
+    P_v) / (target / threads - K_s / K_v)`` (``inf`` where the denominator is <= 0: any
+    kernel would do). Returns ``r_max``, ``k_needed_us`` and ``cut`` (``K_v /
+    k_needed_us``, the factor the kernel would have to shrink by).
+    """
+    k_s, k_v = b["single_kernel_us"], b["vec_kernel_us"]
+    p_s, p_v = b["single_step_us"] - k_s, b["vec_step_us"] - k_v
+    r_max = (k_s + p_s) / (k_v / threads + p_v)
+    den = target / threads - k_s / k_v
+    need = (p_s - target * p_v) / den if den > 0 else float("inf")
+    need = max(need, 0.0)
+    return {"r_max": r_max, "k_needed_us": need,
+            "cut": k_v / need if need > 0 else float("inf")}
 
 
 def _timed_call(f: Any, args: tuple[Any, ...], spent: list[float]) -> Any:
@@ -152,11 +179,17 @@ def main() -> None:
         print(f"{k:20s} {v:9.0f} env-steps/s   {v / s:5.2f}x single", flush=True)
     if a.breakdown:
         with threadpool_limits(1):
-            b = breakdown(a.breakdown, a.steps, a.env)
+            b = breakdown(a.breakdown, a.steps, a.env, a.vec_steps)
         print(f"us per env-step (wall): single {b['single_step_us']:.0f}, of which the "
               f"plant's advance {b['single_kernel_us']:.0f}; vector ({a.breakdown} envs, "
               f"serial) {b['vec_step_us']:.0f}, of which the kernel call "
               f"{b['vec_kernel_us']:.0f}")
+        threads = numba.get_num_threads()
+        c = ceiling(b, threads)
+        print(f"ceiling: with the kernel split perfectly over {threads} threads the vector "
+              f"env reaches at most {c['r_max']:.2f}x its single env; 4x would need the "
+              f"kernel (both envs') at <= {c['k_needed_us']:.0f} us per env-step, "
+              f"{c['cut']:.1f}x cheaper than now")
     print(f"load average after: {os.getloadavg()}")
 
 

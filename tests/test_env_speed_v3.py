@@ -64,3 +64,23 @@ def test_v3_passes_gymnasiums_checker_and_refuses_unknown_matrices() -> None:
               skip_render_check=True)
     with pytest.raises(ParameterError, match="speed_matrices must be one of"):
         gym.make("DualRotorSealSpeed-v3", speed_matrices="midpoint")
+
+
+def test_bench_ceiling_arithmetic() -> None:
+    """``experiments/bench_speed_env.py``'s ceiling on a split with round numbers: single
+    200 us (kernel 120, Python 80), vector 100 us serial (kernel 90, Python 10), 2 threads:
+    R_max = 200 / (45 + 10); 4x needs K (4/2 - 120/90) <= 80 - 40, i.e. K <= 60 us (a 1.5x
+    cut; check: single 80 + 80 = 160 us, vector 30 + 10 = 40 us, 4.0x). Exact in binary
+    up to the divisions' rounding: 1e-12 relative."""
+    script = load_script("experiments/bench_speed_env.py", "bench_speed_env")
+    b = {"single_step_us": 200.0, "single_kernel_us": 120.0, "vec_step_us": 100.0,
+         "vec_kernel_us": 90.0}
+    c = script.ceiling(b, 2)
+    assert c["r_max"] == pytest.approx(200.0 / 55.0, rel=1e-12)
+    assert c["k_needed_us"] == pytest.approx(60.0, rel=1e-12)
+    assert c["cut"] == pytest.approx(1.5, rel=1e-12)
+    # a kernel share the threads outgrow: any kernel reaches the target
+    assert script.ceiling(b, 8)["k_needed_us"] == float("inf")
+    # Python left in the vector env above a quarter of the single env's: no kernel does
+    b_slow = dict(b, vec_step_us=90.0 + 25.0)
+    assert script.ceiling(b_slow, 2)["cut"] == float("inf")

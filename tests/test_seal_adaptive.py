@@ -22,7 +22,13 @@ from dualrotor_gym.dynamics.seal import (
     seal_load,
 )
 from dualrotor_gym.errors import ParameterError
-from dualrotor_gym.kernels.seal_adaptive import MAX_INTERVALS, adaptive_rule
+from dualrotor_gym.kernels.seal import _face
+from dualrotor_gym.kernels.seal_adaptive import (
+    MAX_INTERVALS,
+    WORK_SIZE,
+    adaptive_rule,
+    adaptive_rule_into,
+)
 
 # the issue's target: the seal force within 1e-8 relative of the exact arc integral
 TARGET = 1e-8
@@ -165,6 +171,38 @@ def test_adaptive_within_1e8_over_2000_reachable_states():
     # the reference's conditioning, not the quadrature (elsewhere the worst is ~1e-10)
     assert worst <= TARGET, worst
     assert worst_fixed > 100 * TARGET  # the fixed rule does not: the sweep is not too easy
+
+
+def test_cached_node_trig_equals_recomputed_bit_for_bit():
+    """The adaptive rule hands its error samples' sines and cosines to the face loop
+    (``kernels.seal._face``), which would otherwise form ``sin(0.0 + x)``, ``cos(0.0 + x)``
+    of the same nodes: the load and both Jacobians are the same bits either way, over
+    reachable states (equal speeds, stick-slip, partial contact) and at a node of exactly
+    ``-0.0``, whose sine the cached path must turn into ``+0.0``."""
+    rng = np.random.default_rng(7)
+    x, w = gauss_kronrod_rule(1e-10)
+    m = 15 * MAX_INTERVALS
+    nodes, weights, sn, cs = (np.empty(m) for _ in range(4))
+    n_checked = 0
+    for _ in range(300):
+        q, qd, w_l, w_h, p = random_state(rng)
+        n = adaptive_rule_into(q, qd, w_l, w_h, p.z0, p.r_s, p.eps_v, 1.0, x, w, w[30], nodes,
+                               weights, sn, cs, np.empty(WORK_SIZE))
+        if n == 0:
+            continue
+        n_checked += 1
+        cases = [(sn[:n], cs[:n])]
+        if n_checked == 1:  # a node of -0.0: its cached sine is -0.0, the face's +0.0
+            nodes[0], sn[0], cs[0] = -0.0, -0.0, 1.0
+        for s_in, c_in in cases:
+            outs = []
+            for sv, cv in ((s_in, c_in), (s_in[:0], c_in[:0])):
+                f, fq, fqd = np.zeros(8), np.zeros((8, 8)), np.zeros((8, 8))
+                _face(q, qd, w_l, w_h, p.k_s, p.z0, p.mu, p.r_s, p.eps_v, 1.0, False,
+                      nodes[:n], weights[:n], -1, f, fq, fqd, True, sv, cv)
+                outs.append(np.concatenate([f, fq.ravel(), fqd.ravel()]))
+            assert outs[0].tobytes() == outs[1].tobytes()
+    assert n_checked >= 200  # most states are in contact
 
 
 def test_adaptive_offset_faces_and_jacobian():

@@ -44,8 +44,9 @@ from dualrotor_gym.kernels.seal_adaptive import MAX_INTERVALS, WORK_SIZE, adapti
 
 _TWO_PI = 2.0 * math.pi
 #: entries of :func:`_seal_eval`'s scratch: ``T(d)``, a face's load and Jacobians
-#: (:func:`_seal_eval_faces`), then the adaptive rule's nodes and weights (:func:`_face_adaptive`)
-SCRATCH_SIZE = 216 + 30 * MAX_INTERVALS + WORK_SIZE
+#: (:func:`_seal_eval_faces`), then the adaptive rule's nodes, weights and their sines and
+#: cosines (:func:`_face_adaptive`)
+SCRATCH_SIZE = 216 + 60 * MAX_INTERVALS + WORK_SIZE
 
 
 @njit_noalloc
@@ -83,9 +84,15 @@ def contact_rule(m, R, phi, n_gauss, n_uniform):
 # the env hashes) would be spread over several functions. The stages are marked inside.
 @njit_noalloc
 def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
-          f, dfdq, dfdqd, want_jac):
+          f, dfdq, dfdqd, want_jac, node_sin, node_cos):
     """One face's load in face coordinates ``qe, qde`` into f; with want_jac its derivatives
     added to dfdq, dfdqd (zero on entry).
+
+    ``node_sin, node_cos``: with absolute nodes (``n_uniform < 0``) the sines and cosines
+    of the nodes ``gl_x`` where known (the adaptive rule's, :func:`_face_adaptive`), else
+    empty: each node's ``sin(0.0 + x)`` is then ``node_sin[k] + 0.0`` (equal bits; the
+    ``+ 0.0`` turns the sine of ``-0.0`` into that of ``+0.0``) and its cosine
+    ``node_cos[k]``.
 
     ``dfdq[i, j] = dF_i/dq_j`` and ``dfdqd[i, j] = dF_i/dqd_j`` (not negated here). The
     inputs are read as ``x + 0.0`` (``-0.0`` becomes ``+0.0``, see :func:`_seal_eval`);
@@ -124,13 +131,18 @@ def _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_unif
     # turns of the first m = n_uni/4, node t + q*m as (t, q) (t outer), whose cosines and sines are
     # those of node t swapped and negated, exactly: one sine and cosine per four nodes
     quarters = n_uni > 0 and n_uni % 4 == 0
+    known = n_uniform < 0 and node_sin.shape[0] > 0  # the nodes' sines and cosines given
     cu = su = 0.0
     for k in range(n_gl + n_uni):
         if k < n_gl:
-            a = base + scale * gl_x[k]
             w = wscale * gl_w[k]
-            s = math.sin(a)
-            c = math.cos(a)
+            if known:
+                s = node_sin[k] + 0.0
+                c = node_cos[k]
+            else:
+                a = base + scale * gl_x[k]
+                s = math.sin(a)
+                c = math.cos(a)
         elif quarters:
             w = h
             t, qq = divmod(k - n_gl, 4)
@@ -264,7 +276,7 @@ def _face_any(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_
     its nodes in ``scratch``)."""
     if n_uniform > 0:
         _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, n_uniform,
-              f, dfdq, dfdqd, want_jac)
+              f, dfdq, dfdqd, want_jac, gl_x[:0], gl_x[:0])
         return
     _face_adaptive(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_w, f, dfdq,
                    dfdqd, want_jac, scratch)
@@ -275,15 +287,15 @@ def _face_adaptive(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, gl_x, gl_
                    f, dfdq, dfdqd, want_jac, scratch):
     """:func:`_face` on the adaptive rule (``gl_x``: the 15 Gauss-Kronrod nodes; ``gl_w``:
     their 15 Kronrod weights, the 15 Gauss weights at the same nodes, then the relative
-    tolerance), passed to :func:`_face` as absolute nodes, built in ``scratch`` (at least
-    ``30 * MAX_INTERVALS + WORK_SIZE`` entries)."""
-    o = 30 * MAX_INTERVALS
-    nodes = scratch[:15 * MAX_INTERVALS]
-    weights = scratch[15 * MAX_INTERVALS:o]
+    tolerance), passed to :func:`_face` as absolute nodes with their sines and cosines,
+    built in ``scratch`` (at least ``60 * MAX_INTERVALS + WORK_SIZE`` entries)."""
+    m = 15 * MAX_INTERVALS
+    nodes, weights = scratch[:m], scratch[m:2 * m]
+    node_sin, node_cos = scratch[2 * m:3 * m], scratch[3 * m:4 * m]
     n = adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gl_x, gl_w, gl_w[30], nodes,
-                           weights, scratch[o:o + WORK_SIZE])
+                           weights, node_sin, node_cos, scratch[4 * m:4 * m + WORK_SIZE])
     _face(qe, qde, wL, wH, k_s, z0, mu, r, eps, sgn, lateral, nodes[:n], weights[:n], -1,
-          f, dfdq, dfdqd, want_jac)
+          f, dfdq, dfdqd, want_jac, node_sin[:n], node_cos[:n])
 
 
 @njit_noalloc

@@ -43,10 +43,9 @@ _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def _sample(a, ex, ey, dtx, dty, c0, z0, sgn, r, W, ux, uy, eps, g):
-    """The five integrand components of the error estimate at angle a into g."""
-    s = math.sin(a)
-    c = math.cos(a)
+def _sample(s, c, ex, ey, dtx, dty, c0, z0, sgn, r, W, ux, uy, eps, g):
+    """The five integrand components of the error estimate into g, at the angle whose sine
+    and cosine are ``s, c``."""
     pz = z0 + sgn * (c0 + r * dtx * s - r * dty * c)
     vx = ux - W * r * s
     vy = uy + W * r * c
@@ -59,14 +58,20 @@ def _sample(a, ex, ey, dtx, dty, c0, z0, sgn, r, W, ux, uy, eps, g):
 
 
 @njit(cache=True)
-def _gk15_error(lo, hi, geo, gk_x, gk_w, g, kk, gg):
-    """``max_i |K15_i - G7_i|`` of the components over [lo, hi]; geo holds the state."""
+def _gk15_error(lo, hi, geo, gk_x, gk_w, g, kk, gg, sn, cs):
+    """``max_i |K15_i - G7_i|`` of the components over [lo, hi]; geo holds the state. The
+    sines and cosines of the 15 nodes ``mid + half*gk_x`` go into ``sn, cs`` (15,)."""
     half = 0.5 * (hi - lo)
     mid = 0.5 * (hi + lo)
     kk[:] = 0.0
     gg[:] = 0.0
     for k in range(15):
-        _sample(mid + half * gk_x[k], geo[0], geo[1], geo[2], geo[3], geo[4], geo[5],
+        a = mid + half * gk_x[k]
+        sk = math.sin(a)
+        ck = math.cos(a)
+        sn[k] = sk
+        cs[k] = ck
+        _sample(sk, ck, geo[0], geo[1], geo[2], geo[3], geo[4], geo[5],
                 geo[6], geo[7], geo[8], geo[9], geo[10], geo[11], g)
         for i in range(5):
             kk[i] += gk_w[k] * g[i]
@@ -86,14 +91,20 @@ def adaptive_rule(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes, wei
     Gauss weights at the same nodes (0 at the Kronrod-only ones). The geometry is that of
     ``kernels.seal._face`` (same formulas for ``m``, ``R``, ``phi``).
     """
+    trig = np.empty((2, nodes.shape[0]))
     return adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes,
-                              weights, np.empty(WORK_SIZE))
+                              weights, trig[0], trig[1], np.empty(WORK_SIZE))
 
 
 @njit_noalloc
 def adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes, weights,
-                       work):
-    """:func:`adaptive_rule` in the workspace ``work`` (:data:`WORK_SIZE` entries)."""
+                       node_sin, node_cos, work):
+    """:func:`adaptive_rule` in the workspace ``work`` (:data:`WORK_SIZE` entries), with
+    the sines and cosines of the nodes into ``node_sin, node_cos`` (length
+    ``15*MAX_INTERVALS``): those of the error estimates' samples, which are the final
+    intervals' nodes, so that :func:`dualrotor_gym.kernels.seal._face` need not form them
+    again (``math.sin``/``math.cos`` of the same float: the same bits). Interval ``i``'s
+    samples sit at ``15*i`` (its slot), the order of the nodes written at the end."""
     ex = qe[0] - qe[4]
     ey = qe[1] - qe[5]
     dtx = qe[2] - qe[6]
@@ -141,7 +152,8 @@ def adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes
     kk = work[o + 17:o + 22]
     gg = work[o + 22:o + 27]
     for i in range(n):
-        err[i] = _gk15_error(lo[i], hi[i], geo, gk_x, gk_w, g, kk, gg)
+        err[i] = _gk15_error(lo[i], hi[i], geo, gk_x, gk_w, g, kk, gg,
+                             node_sin[15 * i:15 * i + 15], node_cos[15 * i:15 * i + 15])
     tol = rtol * total_pz
     while n < MAX_INTERVALS:
         total = 0.0
@@ -156,8 +168,11 @@ def adaptive_rule_into(qe, qde, wL, wH, z0, r, eps, sgn, gk_x, gk_w, rtol, nodes
         am = 0.5 * (a0 + a1)
         hi[worst] = am
         lo[n], hi[n] = am, a1
-        err[worst] = _gk15_error(a0, am, geo, gk_x, gk_w, g, kk, gg)
-        err[n] = _gk15_error(am, a1, geo, gk_x, gk_w, g, kk, gg)
+        err[worst] = _gk15_error(a0, am, geo, gk_x, gk_w, g, kk, gg,
+                                 node_sin[15 * worst:15 * worst + 15],
+                                 node_cos[15 * worst:15 * worst + 15])
+        err[n] = _gk15_error(am, a1, geo, gk_x, gk_w, g, kk, gg, node_sin[15 * n:15 * n + 15],
+                             node_cos[15 * n:15 * n + 15])
         n += 1
     j = 0
     for i in range(n):
