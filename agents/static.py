@@ -111,7 +111,15 @@ _DESIGNS: dict[str, tuple[Array, float, float]] = {}
 
 
 def design_key(env: Any) -> dict[str, Any]:
-    """Everything :func:`design_static_gain` depends on, as a JSON-able dict."""
+    """Everything :func:`design_static_gain` depends on, as a JSON-able dict.
+
+    The FE model enters as a SHA-256 of its mass and stiffness matrices rounded to float32
+    (``system_f32_sha256``): their float64 bits differ between machines at round-off (the
+    assembly's NumPy SIMD paths; seen between the 2-core development machines of sessions
+    22 and 23), which would make every shipped gain miss on a new machine and be designed
+    again. Rounded to float32 they agree unless the model changes by more than ~1e-7
+    relative (or a round-off difference straddles a float32 rounding midpoint, ~1e-9 per
+    entry that differs)."""
     u = seal_env(env)
     seal = nominal_seal(u)
     return {"env": type(u).__name__, "k_s": seal.k_s, "mu": seal.mu, "N0": seal.N0,
@@ -120,9 +128,9 @@ def design_key(env: Any) -> dict[str, Any]:
             "actuator_tau": u.actuator_tau, "control_dt": u.control_dt, "dt": u.dt,
             "model": type(u.model).__name__, "n_q": int(u.model.M.shape[0]),
             "displacement_scale": u.displacement_scale, "velocity_scale": u.velocity_scale,
-            "system_sha256": hashlib.sha256(np.ascontiguousarray(u.system.M).tobytes()
-                                            + np.ascontiguousarray(u.system.K).tobytes()
-                                            ).hexdigest()}
+            "system_f32_sha256": hashlib.sha256(
+                np.ascontiguousarray(u.system.M, dtype=np.float32).tobytes()
+                + np.ascontiguousarray(u.system.K, dtype=np.float32).tobytes()).hexdigest()}
 
 
 def _shipped() -> dict[str, tuple[Array, float, float]]:

@@ -66,12 +66,14 @@ def test_v3_passes_gymnasiums_checker_and_refuses_unknown_matrices() -> None:
         gym.make("DualRotorSealSpeed-v3", speed_matrices="midpoint")
 
 
-def test_bench_ceiling_arithmetic() -> None:
+def test_bench_ceiling_arithmetic(monkeypatch: pytest.MonkeyPatch) -> None:
     """``experiments/bench_speed_env.py``'s ceiling on a split with round numbers: single
     200 us (kernel 120, Python 80), vector 100 us serial (kernel 90, Python 10), 2 threads:
     R_max = 200 / (45 + 10); 4x needs K (4/2 - 120/90) <= 80 - 40, i.e. K <= 60 us (a 1.5x
     cut; check: single 80 + 80 = 160 us, vector 30 + 10 = 40 us, 4.0x). Exact in binary
     up to the divisions' rounding: 1e-12 relative."""
+    # the script sets OPENBLAS_NUM_THREADS on import: restored for the later tests
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
     script = load_script("experiments/bench_speed_env.py", "bench_speed_env")
     b = {"single_step_us": 200.0, "single_kernel_us": 120.0, "vec_step_us": 100.0,
          "vec_kernel_us": 90.0}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -188,12 +189,13 @@ def test_vector_equals_sync(kw: dict[str, Any]) -> None:
 
 
 _DIGEST_SCRIPT = """
-import hashlib, warnings
+import hashlib, sys, warnings
 import numpy as np
 from threadpoolctl import threadpool_limits
 import gymnasium as gym
 import dualrotor_gym
 warnings.simplefilter("ignore", DeprecationWarning)
+blocks = {"single_obs": [], "single_rewards": [], "vector_obs": [], "vector_rewards": []}
 with threadpool_limits(1):
     h = hashlib.sha256()
     env = gym.make("DualRotorSeal-v0", observe_velocity=True, sensor_noise=1e-8)
@@ -205,6 +207,8 @@ with threadpool_limits(1):
         h.update(np.float64(r).tobytes())
         for v in info["reward_terms"].values():
             h.update(np.float64(v).tobytes())
+        blocks["single_obs"].append(obs.astype(np.float64))
+        blocks["single_rewards"].append([r, *info["reward_terms"].values()])
     print(h.hexdigest())
     h = hashlib.sha256()
     venv = gym.make_vec("DualRotorSeal-v0", num_envs=4,
@@ -214,23 +218,66 @@ with threadpool_limits(1):
         obs, r, *_ = venv.step(rng.uniform(-0.3, 0.3, (4, 4)).astype(np.float32))
         h.update(obs.tobytes())
         h.update(r.tobytes())
+        blocks["vector_obs"].append(obs.astype(np.float64))
+        blocks["vector_rewards"].append(r)
     print(h.hexdigest())
+if len(sys.argv) > 1:
+    np.savez(sys.argv[1], **{k: np.asarray(v, dtype=np.float64) for k, v in blocks.items()})
 """
 
+#: v0's rollout hashes (single env, native vector env) where they are known to the bit:
+#: the code before v1 existed (commit de00399) on each machine, the bits depending on the
+#: machine's BLAS and CPU; the current tree gives the same on both
+V0_BITS = {
+    ("5460be6b292d2b022b0528baafbaa13b0ba79d91022fbe0ef21402d6a2531db9",
+     "41a39a3946f129345e6f9eff55b616167f7b08c767930914b3b71429b06c7974"):
+        "development machine of sessions 1-22",
+    ("6f46264122970aea066f78971fd3ca5382bd8fcc04a8ce02ac6b3dd5175446d3",
+     "fdd953768369c53131541617f57c91037e770a50a184620b59091174762a7314"):
+        "2-core AMD EPYC (Zen 5, AVX-512) of session 23",
+}
+#: the same rollouts as arrays, written by de00399 on the session-23 machine
+V0_REFERENCE = Path(__file__).resolve().parent / "data" / "v0_rollouts.npz"
+#: elsewhere: the float64 rewards and reward terms within 1e-9 of each block's peak, the
+#: float32 observations within 2 float32 spacings of each value (plus the same 1e-9).
+#: Two BLAS set-ups of one machine (OpenBLAS's thread count at start-up; measured in
+#: session 23) move the rewards by up to 1.1e-12 of their peak, ~900x below 1e-9, and one
+#: observation by one float32 spacing (2.9e-11 at 2.8e-4: float64 round-off that
+#: straddled a float32 rounding boundary); a change to v0 itself (a parameter, a formula,
+#: the seeding) moves both by far more
+V0_RTOL = 1e-9
 
-def test_v0_rollouts_unchanged() -> None:
-    # SHA-256 of v0 rollouts (single env and native vector env, seeded random actions,
-    # observations and rewards to the bit) computed by this same script with the code before
-    # v1 existed (commit de00399): -v0 must stay bit-identical so that published numbers
-    # reproduce. A fresh interpreter with one BLAS thread: the bits depend on the BLAS
-    # thread count and, at ~1e-12, on which numba specialisations a process compiled first
-    # (a test process has run other tests), so the check runs the way a user runs v0.
+
+def test_v0_rollouts_unchanged(tmp_path: Path) -> None:
+    """-v0 stays what it was before v1 existed (commit de00399), so that published numbers
+    reproduce: bit for bit where its rollout hashes are known (:data:`V0_BITS`), else
+    within :data:`V0_RTOL` of de00399's arrays (with a warning: a new machine's bits; to
+    compare two trees bit for bit on one machine, ``experiments/rollout_digests.py``). A
+    fresh interpreter with one BLAS thread, set explicitly (the bits depend on OpenBLAS's
+    thread count at start-up, and a test process may have changed its environment), and
+    at ~1e-12 on which numba specialisations a process compiled first, so the check runs
+    the way a user runs v0."""
+    import os
     import subprocess
     import sys
-    out = subprocess.run([sys.executable, "-c", _DIGEST_SCRIPT], capture_output=True,
-                         text=True, check=True, timeout=600).stdout.split()
-    assert out == ["5460be6b292d2b022b0528baafbaa13b0ba79d91022fbe0ef21402d6a2531db9",
-                   "41a39a3946f129345e6f9eff55b616167f7b08c767930914b3b71429b06c7974"]
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    arrays = tmp_path / "v0.npz"
+    out = subprocess.run([sys.executable, "-c", _DIGEST_SCRIPT, str(arrays)],
+                         capture_output=True, text=True, check=True, timeout=600,
+                         env=env).stdout.split()
+    if tuple(out) in V0_BITS:
+        return
+    got, ref = np.load(arrays), np.load(V0_REFERENCE)
+    assert sorted(got.files) == sorted(ref.files)
+    for k in ref.files:
+        assert got[k].shape == ref[k].shape, k
+        allowed = np.full(ref[k].shape, V0_RTOL * float(np.max(np.abs(ref[k]))))
+        if k.endswith("_obs"):  # float32 observations: their own rounding too
+            allowed += 2.0 * np.spacing(np.abs(ref[k]).astype(np.float32)).astype(np.float64)
+        excess = np.abs(got[k] - ref[k]) - allowed
+        assert np.all(excess <= 0.0), f"{k}: off by up to {np.max(excess):.3g} beyond tolerance"
+    warnings.warn(f"v0 rollouts within {V0_RTOL} of de00399's but not bit for bit: a "
+                  f"machine whose hashes are not in V0_BITS ({out})", stacklevel=1)
 
 
 def test_pickle_round_trip_continues_identically() -> None:

@@ -34,8 +34,12 @@ def test_poles_are_the_seal_coupled_modes(system: RotorSystem) -> None:
     ss = state_space(system, WL, WH, act, sen, seal=SEAL)
     m = seal_modes(system, WL, WH, SEAL)
     # the same eigenproblem in another form: the least stable pole matches to round-off of
-    # a 488-state eigensolve (1e-9 relative)
-    assert np.max(ss.poles.real) == pytest.approx(growth_rate(m)[0], rel=1e-9)
+    # a 488-state eigensolve. Round-off moves a complex eigenvalue by a fraction of its
+    # modulus, not of its real part (here 4.0 of |lambda| = 372 1/s): measured 2.5e-9 and
+    # 4.2e-9 1/s (7e-12 and 1.1e-11 of |lambda|) on the session-23 machine with two BLAS
+    # thread set-ups, below 4e-9 on the earlier one; 1e-10 of |lambda| leaves ~10x
+    lam = ss.poles[np.argmax(ss.poles.real)]
+    assert lam.real == pytest.approx(growth_rate(m)[0], abs=1e-10 * abs(lam))
     rom = state_space(reduce_model(system, 60), WL, WH, act, sen, seal=SEAL)
     # 60 modes + static shapes: the growth rate within 1e-4 (experiments/convergence)
     assert np.max(rom.poles.real) == pytest.approx(growth_rate(m)[0], rel=1e-4)
