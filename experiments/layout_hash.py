@@ -20,6 +20,10 @@ Hashes of the tree before issue 10's layout change (commit de00399, this machine
     modal           3a1dcfbb332b76f5a83db9ccc64e74c6d735f55f1792c6d91371fd0cf5267eff
     all             a3daf7a68ae4e94b0a53508ae3a4ac6866ebbd903c40da552181092f9fb8b423
 
+The bits depend on the machine's BLAS and CPU: on session 23's 2-core AMD EPYC (Zen 5)
+machine de00399 and the tree of that session both print ``all 1da45ad72be6...``. Compare
+two trees on one machine.
+
 Usage: ``python experiments/layout_hash.py``.
 """
 
