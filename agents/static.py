@@ -114,12 +114,12 @@ def design_key(env: Any) -> dict[str, Any]:
     """Everything :func:`design_static_gain` depends on, as a JSON-able dict.
 
     The FE model enters as a SHA-256 of its mass and stiffness matrices rounded to float32
-    (``system_f32_sha256``): their float64 bits differ between machines at round-off (the
-    assembly's NumPy SIMD paths; seen between the 2-core development machines of sessions
-    22 and 23), which would make every shipped gain miss on a new machine and be designed
-    again. Rounded to float32 they agree unless the model changes by more than ~1e-7
-    relative (or a round-off difference straddles a float32 rounding midpoint, ~1e-9 per
-    entry that differs)."""
+    (``system_f32_sha256``): their float64 bits can differ between machines at round-off
+    (they did between the development machines of sessions 22 and 23; the cause, NumPy's
+    or the BLAS's CPU-dependent paths, was not traced), which made every shipped gain miss
+    on the new machine and be designed again. Rounded to float32 they agree unless the
+    model changes by more than ~1e-7 relative (or a round-off difference straddles a
+    float32 rounding midpoint, ~1e-9 per entry that differs)."""
     u = seal_env(env)
     seal = nominal_seal(u)
     return {"env": type(u).__name__, "k_s": seal.k_s, "mu": seal.mu, "N0": seal.N0,
