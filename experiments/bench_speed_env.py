@@ -22,6 +22,7 @@ No timing is asserted anywhere; on the shared development machine say the load
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import time
 from typing import Any
@@ -186,10 +187,15 @@ def main() -> None:
               f"{b['vec_kernel_us']:.0f}")
         threads = numba.get_num_threads()
         c = ceiling(b, threads)
+        if math.isinf(c["k_needed_us"]):
+            need = "any kernel would do"
+        elif math.isinf(c["cut"]):
+            need = "no kernel would do (the vector env's Python alone is too slow)"
+        else:
+            need = (f"it would need the kernel (both envs') at <= {c['k_needed_us']:.0f} us "
+                    f"per env-step, {c['cut']:.1f}x cheaper than now")
         print(f"ceiling: with the kernel split perfectly over {threads} threads the vector "
-              f"env reaches at most {c['r_max']:.2f}x its single env; 4x would need the "
-              f"kernel (both envs') at <= {c['k_needed_us']:.0f} us per env-step, "
-              f"{c['cut']:.1f}x cheaper than now")
+              f"env reaches at most {c['r_max']:.2f}x its single env; for 4x {need}")
     print(f"load average after: {os.getloadavg()}")
 
 

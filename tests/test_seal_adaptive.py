@@ -177,8 +177,10 @@ def test_cached_node_trig_equals_recomputed_bit_for_bit():
     """The adaptive rule hands its error samples' sines and cosines to the face loop
     (``kernels.seal._face``), which would otherwise form ``sin(0.0 + x)``, ``cos(0.0 + x)``
     of the same nodes: the load and both Jacobians are the same bits either way, over
-    reachable states (equal speeds, stick-slip, partial contact) and at a node of exactly
-    ``-0.0``, whose sine the cached path must turn into ``+0.0``."""
+    reachable states (equal speeds, stick-slip, partial contact), once with a node of
+    exactly ``-0.0`` (its cached sine ``-0.0``, which the face loop turns into the ``+0.0``
+    it would form itself; no output shows the sign of that zero, every sum starting at
+    ``+0.0``, so this case checks only that the outputs agree)."""
     rng = np.random.default_rng(7)
     x, w = gauss_kronrod_rule(1e-10)
     m = 15 * MAX_INTERVALS
@@ -191,17 +193,15 @@ def test_cached_node_trig_equals_recomputed_bit_for_bit():
         if n == 0:
             continue
         n_checked += 1
-        cases = [(sn[:n], cs[:n])]
         if n_checked == 1:  # a node of -0.0: its cached sine is -0.0, the face's +0.0
             nodes[0], sn[0], cs[0] = -0.0, -0.0, 1.0
-        for s_in, c_in in cases:
-            outs = []
-            for sv, cv in ((s_in, c_in), (s_in[:0], c_in[:0])):
-                f, fq, fqd = np.zeros(8), np.zeros((8, 8)), np.zeros((8, 8))
-                _face(q, qd, w_l, w_h, p.k_s, p.z0, p.mu, p.r_s, p.eps_v, 1.0, False,
-                      nodes[:n], weights[:n], -1, f, fq, fqd, True, sv, cv)
-                outs.append(np.concatenate([f, fq.ravel(), fqd.ravel()]))
-            assert outs[0].tobytes() == outs[1].tobytes()
+        outs = []
+        for sv, cv in ((sn[:n], cs[:n]), (sn[:0], cs[:0])):  # cached, then recomputed
+            f, fq, fqd = np.zeros(8), np.zeros((8, 8)), np.zeros((8, 8))
+            _face(q, qd, w_l, w_h, p.k_s, p.z0, p.mu, p.r_s, p.eps_v, 1.0, False,
+                  nodes[:n], weights[:n], -1, f, fq, fqd, True, sv, cv)
+            outs.append(np.concatenate([f, fq.ravel(), fqd.ravel()]))
+        assert outs[0].tobytes() == outs[1].tobytes()
     assert n_checked >= 200  # most states are in contact
 
 
